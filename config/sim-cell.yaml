@@ -44,6 +44,9 @@ scanner:
   # a = 90: the laser line (sensor x) spans the 80 mm y side of the bin; the sweep (sensor y) runs along x.
   T_flange_sensor: {x: 0, y: 0, z: 60, a: 90, b: 0, c: 0}
   max_mount_deviation: 0.02
+  driver: sim                   # sim (the profile stream of pelletcell-sim), replay, llt
+  address: 127.0.0.1            # profile source (sim: the pelletcell-sim process)
+  port: 32001
 
 robot:
   rsi_listen_address: 127.0.0.1
@@ -80,6 +83,9 @@ gripper:
   cup_max_tilt: 30
   # Coupler watchdog: register -1 or time_ms 0 leaves it unprogrammed (outputs keep their state).
   watchdog: {register: -1, time_ms: 0, unit_ms: 100}
+  # Cup centre on the flange (RSI runs in tool 0: RIst and RKorr are flange poses). Beside the
+  # scanner and below it, clear of the laser fan and of the view of the detector.
+  T_flange_tcp: {x: 80, y: 0, z: 150, a: 0, b: 0, c: 0}
 
 camera:
   enabled: false
@@ -94,3 +100,23 @@ camera:
 classification:
   standing_max_tilt: 15
   lying_min_tilt: 75
+
+# How the daemon runs the cell: scan, pick, transfer, retries and recovery.
+picking:
+  scan_speed_mm_s: 100
+  approach_distance: 30         # pre-pick pose this far out along the approach direction
+  approach_speed_mm_s: 50       # the last stretch to the part and the lift-off
+  transfer_height: 300          # cup z for moves between bin and tubes (above walls and pile)
+  tube_release_height: 5        # release this far above the tube mouth
+  vacuum_timeout_ms: 400
+  max_attempts: 3               # per pellet and scan, each on a shifted point
+  retry_shift: 1.5
+  max_recovery_scans: 2         # nothing pickable: rescans before operator attention
+  max_picks_per_scan: 0         # 0: the whole batch
+
+# The daemon process; its command line overrides these (systemd gives the directories).
+daemon:
+  state_dir: /var/lib/pelletcell
+  socket: /run/pelletcell/pelletcelld.sock
+  socket_group: pelletcell
+  log_level: info               # trace debug info warn error critical off

@@ -44,6 +44,11 @@ struct ScannerSpec {
   double clock_offset_s = 0;                 // sensor clock at host t = 0 (simulation only)
   KukaFrame T_flange_sensor;                 // scanner mount on the flange
   double max_mount_deviation = 0.02;         // refuse a mount matrix further from orthonormal
+  // Where the daemon gets profiles: "sim" (pelletcell-sim's profile stream at address:port),
+  // "replay" (a recorded profile file), "llt" (a real scanCONTROL; needs the vendor library).
+  std::string driver = "sim";
+  std::string address = "127.0.0.1";
+  std::uint16_t port = 32001;
 };
 
 struct WorkspaceBox {
@@ -95,6 +100,9 @@ struct GripperIoMap {
   int watchdog_register = -1;     // holding register, WAGO 750: 0x1000
   double watchdog_time_ms = 0;
   double watchdog_unit_ms = 100;  // time per register count
+  // The suction cup's centre on the flange; its z axis points out of the cup towards the part.
+  // RSI poses (RIst, RKorr, home, rsi_start) are flange poses (the controller runs RSI in tool 0).
+  KukaFrame T_flange_tcp;
 };
 
 struct CameraSpec {
@@ -109,6 +117,28 @@ struct ClassificationSpec {
   double lying_min_tilt_deg = 75;
 };
 
+// How the daemon runs the cell: scan, pick, transfer and recovery policy (docs/config.md).
+struct PickingPolicy {
+  double scan_speed_mm_s = 100;          // TCP speed during the scanning sweep
+  double approach_distance_mm = 30;      // pre-pick pose this far out along the approach
+  double approach_speed_mm_s = 50;       // descend to the part and lift off, along the approach
+  double transfer_height_mm = 300;       // cup z for moves between the bin and the tubes
+  double tube_release_height_mm = 5;     // the cup releases this far above the tube mouth
+  double vacuum_timeout_ms = 400;        // vacuum-ok must come within this after vacuum on
+  int max_attempts = 3;                  // per pellet and scan; never twice on the same point
+  double retry_shift_mm = 1.5;           // each retry moves the pick point this far along the face
+  int max_recovery_scans = 2;            // nothing pickable: rescans before asking the operator
+  int max_picks_per_scan = 0;            // 0: the whole batch
+};
+
+// The daemon process (overridable on its command line; systemd sets the directories).
+struct DaemonSpec {
+  std::string state_dir = "/var/lib/pelletcell";
+  std::string socket_path = "/run/pelletcell/pelletcelld.sock";
+  std::string socket_group = "pelletcell";  // may connect to the socket; empty: the daemon's group
+  std::string log_level = "info";           // trace debug info warn error critical off
+};
+
 struct CellConfig {
   std::string source_path;  // the file it came from, for messages
   PelletSpec pellet;
@@ -119,6 +149,8 @@ struct CellConfig {
   GripperIoMap gripper;
   CameraSpec camera;
   ClassificationSpec classification;
+  PickingPolicy picking;
+  DaemonSpec daemon;
 };
 
 }  // namespace pelletcell

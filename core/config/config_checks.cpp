@@ -90,6 +90,10 @@ void check_bin_and_tubes(const CellConfig& config, const SourceMap& source) {
 }
 
 void check_scanner(const ScannerSpec& scanner, const SourceMap& source) {
+  if (!is_ipv4_address(scanner.address)) {
+    source.fail_at("scanner.address",
+                   "'" + printable(scanner.address) + "' is not an IPv4 address like 127.0.0.1");
+  }
   if (scanner.z_min_mm >= scanner.z_max_mm) {
     source.fail_at("scanner.z_max", fmt(scanner.z_max_mm) +
                                         " must be greater than scanner.z_min (" +

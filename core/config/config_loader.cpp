@@ -85,7 +85,8 @@ ScannerSpec read_scanner(MapReader& root) {
       root.map("scanner", {"model", "points_per_profile", "profile_rate_hz", "exposure_us", "z_min",
                            "z_max", "fan_half_angle", "detector_p_sensor", "max_incidence",
                            "noise_sigma", "outlier_probability", "clock_drift_ppm",
-                           "clock_offset_s", "T_flange_sensor", "max_mount_deviation"});
+                           "clock_offset_s", "T_flange_sensor", "max_mount_deviation", "driver",
+                           "address", "port"});
   ScannerSpec out;
   out.model = section.text("model");
   out.points_per_profile = section.integer("points_per_profile", 2, 8192);
@@ -103,6 +104,9 @@ ScannerSpec read_scanner(MapReader& root) {
   out.clock_offset_s = section.number("clock_offset_s", closed(-1e9, 1e9));
   out.T_flange_sensor = read_frame(section, "T_flange_sensor");
   out.max_mount_deviation = section.number("max_mount_deviation", positive_up_to(0.5));
+  out.driver = section.choice("driver", {"sim", "replay", "llt"});
+  out.address = section.text("address");
+  out.port = read_port(section, "port");
   return out;
 }
 
@@ -153,7 +157,8 @@ RobotSpec read_robot(MapReader& root) {
 GripperIoMap read_gripper(MapReader& root) {
   MapReader section = root.map(
       "gripper", {"address", "port", "unit_id", "timeout_ms", "tool", "coils", "discrete_inputs",
-                  "input_registers", "vacuum_ok_mbar", "cup_diameter", "cup_max_tilt", "watchdog"});
+                  "input_registers", "vacuum_ok_mbar", "cup_diameter", "cup_max_tilt", "watchdog",
+                  "T_flange_tcp"});
   GripperIoMap out;
   out.address = section.text("address");
   out.port = read_port(section, "port");
@@ -180,6 +185,7 @@ GripperIoMap read_gripper(MapReader& root) {
   out.watchdog_register = watchdog.integer("register", -1, kMaxModbusAddress);
   out.watchdog_time_ms = watchdog.number("time_ms", closed(0, 3600000));
   out.watchdog_unit_ms = watchdog.number("unit_ms", positive_up_to(60000));
+  out.T_flange_tcp = read_frame(section, "T_flange_tcp");
   return out;
 }
 
@@ -206,11 +212,42 @@ ClassificationSpec read_classification(MapReader& root) {
   return out;
 }
 
+PickingPolicy read_picking(MapReader& root) {
+  MapReader section = root.map(
+      "picking", {"scan_speed_mm_s", "approach_distance", "approach_speed_mm_s", "transfer_height",
+                  "tube_release_height", "vacuum_timeout_ms", "max_attempts", "retry_shift",
+                  "max_recovery_scans", "max_picks_per_scan"});
+  PickingPolicy out;
+  out.scan_speed_mm_s = section.number("scan_speed_mm_s", positive_up_to(10000));
+  out.approach_distance_mm = section.number("approach_distance", positive_up_to(1000));
+  out.approach_speed_mm_s = section.number("approach_speed_mm_s", positive_up_to(10000));
+  out.transfer_height_mm = section.number("transfer_height", closed(-kMaxCoordinateMm, kMaxCoordinateMm));
+  out.tube_release_height_mm = section.number("tube_release_height", closed(0, 1000));
+  out.vacuum_timeout_ms = section.number("vacuum_timeout_ms", positive_up_to(60000));
+  out.max_attempts = section.integer("max_attempts", 1, 100);
+  out.retry_shift_mm = section.number("retry_shift", closed(0, 100));
+  out.max_recovery_scans = section.integer("max_recovery_scans", 0, 100);
+  out.max_picks_per_scan = section.integer("max_picks_per_scan", 0, 100000);
+  return out;
+}
+
+DaemonSpec read_daemon(MapReader& root) {
+  MapReader section = root.map("daemon", {"state_dir", "socket", "socket_group", "log_level"});
+  DaemonSpec out;
+  out.state_dir = section.text("state_dir");
+  out.socket_path = section.text("socket");
+  out.socket_group = section.text("socket_group");
+  out.log_level =
+      section.choice("log_level", {"trace", "debug", "info", "warn", "error", "critical", "off"});
+  return out;
+}
+
 CellConfig read_cell(const YAML::Node& document, SourceMap& source) {
   const int first_line = document.Mark().is_null() ? 1 : document.Mark().line + 1;
   MapReader root(
       document, "", first_line,
-      {"pellet", "bin", "tubes", "scanner", "robot", "gripper", "camera", "classification"},
+      {"pellet", "bin", "tubes", "scanner", "robot", "gripper", "camera", "classification",
+       "picking", "daemon"},
       source);
   CellConfig config;
   config.source_path = source.file();
@@ -222,6 +259,8 @@ CellConfig read_cell(const YAML::Node& document, SourceMap& source) {
   config.gripper = read_gripper(root);
   config.camera = read_camera(root);
   config.classification = read_classification(root);
+  config.picking = read_picking(root);
+  config.daemon = read_daemon(root);
   return config;
 }
 

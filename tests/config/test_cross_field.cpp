@@ -124,9 +124,12 @@ TEST_CASE("addresses and names that go onto the wire are checked", "[config][cro
   CHECK(rsi.message == rsi.expected_prefix + "'127.0.0.256' is not an IPv4 address like 127.0.0.1");
   for (const char* bad : {"localhost", "1.2.3", "1.2.3.4.5", "01.2.3.4", "1..2.3", "1.2.3.4."}) {
     INFO(bad);
-    const Case c =
-        edit("  address: 127.0.0.1", std::string("  address: ") + bad, "gripper.address");
-    CHECK_THAT(c.message, StartsWith(c.expected_prefix));
+    const Case gripper = edit("  address: 127.0.0.1\n  port: 1502",
+                              std::string("  address: ") + bad + "\n  port: 1502", "gripper.address");
+    CHECK_THAT(gripper.message, StartsWith(gripper.expected_prefix));
+    const Case scanner = edit("  address: 127.0.0.1            # profile source",
+                              std::string("  address: ") + bad + "  # profile source", "scanner.address");
+    CHECK_THAT(scanner.message, StartsWith(scanner.expected_prefix));
   }
   const Case sentype = edit("sentype: ImFree", "sentype: \"Im Free\"", "robot.sentype");
   CHECK_THAT(sentype.message, StartsWith(sentype.expected_prefix + "'Im Free' must be"));

@@ -32,6 +32,8 @@ struct Scanner {
   double incidence, noise, outliers, drift, offset;
   KukaFrame mount;
   double deviation;
+  std::string driver, address;
+  std::uint16_t port;
 };
 struct Robot {
   std::string address;
@@ -54,6 +56,7 @@ struct Gripper {
   double vacuum_ok, cup, tilt;
   int watchdog_register;
   double watchdog_time, watchdog_unit;
+  KukaFrame tcp;
 };
 struct Camera {
   bool enabled;
@@ -63,6 +66,16 @@ struct Camera {
 };
 struct Classification {
   double standing, lying;
+};
+struct Picking {
+  double scan_speed, approach_distance, approach_speed, transfer_height, release_height,
+      vacuum_timeout;
+  int attempts;
+  double retry_shift;
+  int recovery_scans, picks_per_scan;
+};
+struct Daemon {
+  std::string state_dir, socket, group, log_level;
 };
 struct Cell {
   std::string source;
@@ -74,6 +87,8 @@ struct Cell {
   GripperIoMap gripper;
   CameraSpec camera;
   ClassificationSpec classification;
+  PickingPolicy picking;
+  DaemonSpec daemon;
 };
 }  // namespace mirror
 
@@ -96,5 +111,7 @@ TEST_CASE("the loader covers every field of CellConfig", "[config]") {
   PELLETCELL_EXPECT_FIELDS(GripperIoMap, mirror::Gripper);
   PELLETCELL_EXPECT_FIELDS(CameraSpec, mirror::Camera);
   PELLETCELL_EXPECT_FIELDS(ClassificationSpec, mirror::Classification);
+  PELLETCELL_EXPECT_FIELDS(PickingPolicy, mirror::Picking);
+  PELLETCELL_EXPECT_FIELDS(DaemonSpec, mirror::Daemon);
   PELLETCELL_EXPECT_FIELDS(CellConfig, mirror::Cell);
 }

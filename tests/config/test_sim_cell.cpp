@@ -114,6 +114,9 @@ TEST_CASE("sim-cell.yaml gripper, camera and classification", "[config]") {
   CHECK(g.watchdog_register == -1);
   CHECK(g.watchdog_time_ms == 0);
   CHECK(g.watchdog_unit_ms == 100);
+  CHECK(g.T_flange_tcp.x_mm == 80);
+  CHECK(g.T_flange_tcp.z_mm == 150);
+  CHECK(g.T_flange_tcp.c_deg == 0);
 
   const CameraSpec& c = config.camera;
   CHECK_FALSE(c.enabled);
@@ -128,6 +131,36 @@ TEST_CASE("sim-cell.yaml gripper, camera and classification", "[config]") {
 
   CHECK(config.classification.standing_max_tilt_deg == 15);
   CHECK(config.classification.lying_min_tilt_deg == 75);
+}
+
+TEST_CASE("sim-cell.yaml scanner source, picking policy and daemon", "[config]") {
+  const CellConfig config = load_cell_config(sim_cell_path());
+  CHECK(config.scanner.driver == "sim");
+  CHECK(config.scanner.address == "127.0.0.1");
+  CHECK(config.scanner.port == 32001);
+  const PickingPolicy& p = config.picking;
+  CHECK(p.scan_speed_mm_s == 100);
+  CHECK(p.approach_distance_mm == 30);
+  CHECK(p.approach_speed_mm_s == 50);
+  CHECK(p.transfer_height_mm == 300);
+  CHECK(p.tube_release_height_mm == 5);
+  CHECK(p.vacuum_timeout_ms == 400);
+  CHECK(p.max_attempts == 3);
+  CHECK(p.retry_shift_mm == 1.5);
+  CHECK(p.max_recovery_scans == 2);
+  CHECK(p.max_picks_per_scan == 0);
+  CHECK(config.daemon.state_dir == "/var/lib/pelletcell");
+  CHECK(config.daemon.socket_path == "/run/pelletcell/pelletcelld.sock");
+  CHECK(config.daemon.socket_group == "pelletcell");
+  CHECK(config.daemon.log_level == "info");
+}
+
+TEST_CASE("a scanner driver or log level outside the list is refused by name", "[config]") {
+  std::string text = sim_cell_text();
+  const std::string driver = replaced(text, "driver: sim ", "driver: usb ");
+  CHECK_THROWS_WITH(parse_cell_config(driver, "cell.yaml"), Catch::Contains("scanner.driver"));
+  const std::string level = replaced(text, "log_level: info ", "log_level: loud ");
+  CHECK_THROWS_WITH(parse_cell_config(level, "cell.yaml"), Catch::Contains("daemon.log_level"));
 }
 
 TEST_CASE("parse_cell_config of the same text gives the same config as loading", "[config]") {
