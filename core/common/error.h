@@ -41,6 +41,13 @@ class DeviceError : public Error {
   using Error::Error;
 };
 
+// A motion was stopped on request (operator stop, a fault elsewhere) before it reached its goal;
+// the robot decelerated within its limits and stands where it stopped.
+class MotionInterrupted : public DeviceError {
+ public:
+  using DeviceError::DeviceError;
+};
+
 // A requested motion or action is outside the configured limits; refused, never clipped.
 class LimitError : public Error {
  public:
