@@ -36,6 +36,10 @@ struct RsiDriverSettings {
   bool realtime = true;  // SCHED_FIFO + mlockall; a warning (not an error) when not permitted
   int realtime_priority = 60;
   int cpu = -1;  // pin the RSI thread to this CPU; -1: no pinning
+  // > 0: sleep until this long before the next telegram is due (last receipt + cycle), then
+  // busy-poll the socket until it arrives or as long again after it was due. Trades up to
+  // 2 * spin_us of CPU per cycle for the scheduler's wake-up path. 0: block in poll() only.
+  int spin_us = 0;
   std::size_t pose_history_size = 8192;  // ~33 s at 4 ms
   std::size_t cycle_log_size = 512;
   std::size_t command_queue_size = 4096;
@@ -59,7 +63,7 @@ struct RsiCommand {
 
 struct RsiCycle {
   const RobTelegram& telegram;
-  std::int64_t t_rx_ns;           // host CLOCK_MONOTONIC at receipt
+  std::int64_t t_rx_ns;           // host CLOCK_MONOTONIC at receipt (by the kernel when it can stamp)
   std::uint64_t session;          // 1 for the first RSI session seen
   std::uint64_t cycle_in_session; // 0 on the first telegram of a session
 };
@@ -89,6 +93,9 @@ struct RsiCounters {
   std::uint64_t overruns = 0;
   std::uint64_t send_errors = 0;
   std::uint64_t command_underruns = 0; // queue mode: a cycle found the command queue empty
+  std::uint64_t page_faults = 0;       // of the RSI thread since its set-up (minor + major)
+  std::uint64_t spin_hits = 0;         // spin_us > 0: the telegram arrived while spinning
+  std::uint64_t spin_misses = 0;       // spin window over without a telegram
   double interval_min_ms = 0, interval_max_ms = 0, interval_mean_ms = 0;
 };
 
@@ -97,9 +104,12 @@ struct RsiStatus {
   RsiFault fault = RsiFault::none;
   std::string fault_message;  // the cause, in words
   RsiCounters counters;
-  LatencySummary reply_latency;
+  LatencySummary reply_latency;   // kernel receipt of the telegram -> our sendto() returned
+  LatencySummary wakeup_latency;  // kernel receipt -> the datagram read by the RSI thread
+  bool kernel_timestamps = false; // SO_TIMESTAMPNS: receipt times are the kernel's (else: read time)
   bool realtime_scheduling = false;  // SCHED_FIFO verified with pthread_getschedparam
   bool memory_locked = false;
+  bool pinned = false;            // settings.cpu >= 0 and the affinity took
   Six last_actual_pose{};
   std::uint64_t last_ipoc = 0;
 };
@@ -111,6 +121,7 @@ struct CycleLogEntry {
   std::int64_t latency_ns;
   std::int64_t delay;
   double cart_correction[6];
+  std::int64_t wakeup_ns = 0;  // kernel receipt -> read by the RSI thread
 };
 
 class RsiDriver {
