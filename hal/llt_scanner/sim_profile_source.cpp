@@ -1,0 +1,10 @@
+#include "core/common/error.h"
+#include "hal/llt_scanner/profile_source_drivers.h"
+
+namespace pelletcell::scanner {
+
+std::unique_ptr<ProfileSource> make_sim_profile_source() {
+  throw DeviceError("scanner driver 'sim': being implemented");
+}
+
+}  // namespace pelletcell::scanner
