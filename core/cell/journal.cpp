@@ -55,6 +55,22 @@ json parse_object(std::string_view text, const char* what) {
   return parsed;
 }
 
+json vec(const Eigen::Vector3d& v) { return json::array({v.x(), v.y(), v.z()}); }
+
+Eigen::Vector3d vector_field(const json& object, const char* key) {
+  const auto v = field<std::vector<double>>(object, key, "journal record");
+  if (v.size() != 3 || !std::isfinite(v[0]) || !std::isfinite(v[1]) || !std::isfinite(v[2])) {
+    throw FileFormatError(std::string("journal record: \"") + key + "\" needs 3 finite numbers");
+  }
+  return {v[0], v[1], v[2]};
+}
+
+Eigen::Vector3d unit_field(const json& object, const char* key) {
+  const Eigen::Vector3d v = vector_field(object, key);
+  if (std::abs(v.norm() - 1) > 1e-6) throw FileFormatError(std::string("journal record: \"") + key + "\" is not a unit vector");
+  return v;
+}
+
 }  // namespace
 
 const char* to_string(RecordKind kind) {
@@ -93,9 +109,16 @@ std::string to_json_line(const JournalRecord& r) {
     case RecordKind::pick_begin:
       j["pellet"] = r.pellet;
       j["attempt"] = r.attempt;
-      j["point"] = {r.point_mm.x(), r.point_mm.y(), r.point_mm.z()};
+      j["point"] = vec(r.point_mm);
+      j["approach"] = vec(r.approach);
+      j["pellet_center"] = vec(r.pellet_center_mm);
+      j["pellet_axis"] = vec(r.pellet_axis);
       break;
-    case RecordKind::picked: j["pellet"] = r.pellet; break;
+    case RecordKind::picked:
+      j["pellet"] = r.pellet;
+      j["pellet_center"] = vec(r.pellet_center_mm);
+      j["pellet_axis"] = vec(r.pellet_axis);
+      break;
     case RecordKind::pick_failed:
       j["pellet"] = r.pellet;
       j["why"] = r.why;
@@ -135,15 +158,20 @@ JournalRecord parse_journal_line(std::string_view line) {
       r.compute_ms = field<double>(j, "compute_ms", what);
       if (!std::isfinite(r.compute_ms) || r.compute_ms < 0) throw FileFormatError("journal record: bad compute_ms");
       break;
-    case RecordKind::pick_begin: {
+    case RecordKind::pick_begin:
       r.pellet = field<int>(j, "pellet", what);
       r.attempt = field<int>(j, "attempt", what);
-      const auto point = field<std::vector<double>>(j, "point", what);
-      if (point.size() != 3) throw FileFormatError("journal record: \"point\" needs 3 numbers");
-      r.point_mm = Eigen::Vector3d(point[0], point[1], point[2]);
+      if (r.attempt < 1) throw FileFormatError("journal record: attempt must be >= 1");
+      r.point_mm = vector_field(j, "point");
+      r.approach = unit_field(j, "approach");
+      r.pellet_center_mm = vector_field(j, "pellet_center");
+      r.pellet_axis = unit_field(j, "pellet_axis");
       break;
-    }
-    case RecordKind::picked: r.pellet = field<int>(j, "pellet", what); break;
+    case RecordKind::picked:
+      r.pellet = field<int>(j, "pellet", what);
+      r.pellet_center_mm = vector_field(j, "pellet_center");
+      r.pellet_axis = unit_field(j, "pellet_axis");
+      break;
     case RecordKind::pick_failed:
       r.pellet = field<int>(j, "pellet", what);
       r.why = field<std::string>(j, "why", what);

@@ -35,6 +35,11 @@ struct JournalRecord {
   int pellet = -1;               // detection index within that scan
   int attempt = 0;               // pick_begin: 1 .. max_attempts
   Eigen::Vector3d point_mm = Eigen::Vector3d::Zero();  // pick_begin: pick point, base frame
+  Eigen::Vector3d approach = Eigen::Vector3d::UnitZ();  // pick_begin: outward face normal
+  // pick_begin: the detected pellet (base frame); picked: the same pellet in cup TCP coordinates,
+  // so a held part can be inserted upright after a restart without its scan.
+  Eigen::Vector3d pellet_center_mm = Eigen::Vector3d::Zero();
+  Eigen::Vector3d pellet_axis = Eigen::Vector3d::UnitZ();
   int tube = -1;                 // insert_begin, inserted, tube_mark
   std::string why;               // pick_failed: reason; dropped: where; tube_mark: the mark
   // scan records only

@@ -1,0 +1,44 @@
+#pragma once
+// The poses of the pick sequence, as pure functions: the cup on a face (cup z = -approach, turned
+// about its axis as little as possible from where it is), the retry points on a face, the held
+// part in cup coordinates and the pose that puts it upright over a tube mouth.
+#include <Eigen/Geometry>
+#include <vector>
+
+#include "core/detection/detector.h"
+#include "core/picking/pick_planner.h"
+
+namespace pelletcell::cell {
+
+// The rotation nearest to R_current (smallest angle) whose z column is z_goal (unit).
+Eigen::Matrix3d nearest_rotation_with_z(const Eigen::Matrix3d& R_current, const Eigen::Vector3d& z_goal);
+
+// Cup centre at p_base, cup z = -approach, rotation about the cup axis nearest to R_current.
+Eigen::Isometry3d cup_on_face(const Eigen::Vector3d& p_base, const Eigen::Vector3d& approach,
+                              const Eigen::Matrix3d& R_current);
+
+// Pick points for attempts 1..max_attempts: the planned point, then shifted by +-k * shift_mm
+// along the face (a mantle: along the pellet axis, where the cup stays on the top line; a cap:
+// across it), alternating sides, never the same point twice.
+std::vector<Eigen::Vector3d> attempt_points(const PickCandidate& pick, const Detection& detection,
+                                            int max_attempts, double shift_mm);
+
+// The held pellet in cup TCP coordinates.
+struct HeldPart {
+  Eigen::Vector3d center_tcp_mm = Eigen::Vector3d::Zero();
+  Eigen::Vector3d axis_tcp = Eigen::Vector3d::UnitZ();
+};
+HeldPart held_part(const Eigen::Isometry3d& T_base_tcp, const Eigen::Vector3d& center_base_mm,
+                   const Eigen::Vector3d& axis_base);
+
+// The cup pose that holds the part with its axis vertical, its lowest point release_height_mm
+// above the mouth and centred on it; the rotation nearest to R_current that does so (for a cap
+// pick: the cup pointing straight down).
+Eigen::Isometry3d release_pose(const HeldPart& part, const Eigen::Matrix3d& R_current,
+                               const Eigen::Vector3d& mouth_base_mm, double pellet_length_mm,
+                               double release_height_mm);
+
+// Angle between two rotations, degrees.
+double rotation_angle_deg(const Eigen::Matrix3d& a, const Eigen::Matrix3d& b);
+
+}  // namespace pelletcell::cell
