@@ -1,0 +1,442 @@
+#include "sim_hal/cell_server/cell_server.h"
+
+#include <spdlog/spdlog.h>
+#include <time.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <condition_variable>
+#include <filesystem>
+#include <fstream>
+#include <mutex>
+#include <thread>
+
+#include "core/common/error.h"
+#include "core/geometry/kuka.h"
+#include "sim_hal/cell_server/cell_stepper.h"
+#include "sim_hal/modbus/modbus_server.h"
+#include "sim_hal/scanner/laser_scanner_model.h"
+
+namespace pelletcell::sim {
+namespace {
+
+std::int64_t monotonic_ns() {
+  timespec ts{};
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
+}
+
+std::int64_t thread_cpu_ns() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
+}
+
+void sleep_until_ns(std::int64_t t_ns) {
+  timespec ts{static_cast<time_t>(t_ns / 1'000'000'000), static_cast<long>(t_ns % 1'000'000'000)};
+  while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) == EINTR) {
+  }
+}
+
+std::int64_t ms_to_ns(double ms) { return static_cast<std::int64_t>(std::llround(ms * 1e6)); }
+
+SimRobotConfig robot_config(const SimCellSettings& s) {
+  const RobotSpec& robot = s.config.robot;
+  SimRobotConfig c;
+  c.sensor_address = s.rsi_address;
+  c.sensor_port = s.rsi_port;
+  c.cycle_ms = robot.cycle_ms;
+  c.timeout_cycles = robot.rsi_timeout_cycles;
+  c.absolute = robot.absolute_corrections;
+  c.sentype = robot.sentype;
+  c.start_pose = robot.rsi_start;
+  c.max_correction_mm = robot.max_correction_mm;
+  c.max_correction_deg = robot.max_correction_deg;
+  c.realtime = s.realtime_robot;
+  return c;
+}
+
+ModbusServerSettings modbus_settings(const SimCellSettings& s) {
+  ModbusServerSettings m;
+  m.address = s.modbus_address;
+  m.port = s.modbus_port;
+  m.unit_id = s.config.gripper.unit_id;
+  m.map = s.config.gripper;
+  m.world = false;  // the inputs come from CellWorld
+  m.watchdog_register = s.config.gripper.watchdog_register;
+  m.watchdog_unit_ms = s.config.gripper.watchdog_unit_ms;
+  return m;
+}
+
+std::string event_text(const WorldEvent& e) {
+  std::string text = std::string("world: ") + to_string(e.kind) + " pellet " + std::to_string(e.pellet);
+  if (e.tube >= 0) text += " tube " + std::to_string(e.tube);
+  if (!e.displacement_mm.isZero()) {
+    text += fmt::format(" by ({:.2f}, {:.2f}, {:.2f}) mm", e.displacement_mm.x(), e.displacement_mm.y(),
+                        e.displacement_mm.z());
+  }
+  if (!e.detail.empty()) text += " (" + e.detail + ")";
+  return text;
+}
+
+// temp file in the same directory, then rename: a reader never sees half a file.
+bool write_atomically(const std::string& path, const std::string& text) {
+  const std::string temp = path + ".tmp";
+  {
+    std::ofstream out(temp, std::ios::trunc);
+    if (!out) return false;
+    out << text << '\n';
+    out.flush();
+    if (!out) return false;
+  }
+  std::error_code ec;
+  std::filesystem::rename(temp, path, ec);
+  return !ec;
+}
+
+}  // namespace
+
+SimCellSettings settings_from(const CellConfig& config, Scene pile, std::uint64_t seed) {
+  SimCellSettings s;
+  s.config = config;
+  s.pile = std::move(pile);
+  s.seed = seed;
+  s.modbus_address = config.gripper.address;
+  s.modbus_port = config.gripper.port;
+  s.scanner_address = config.scanner.address;
+  s.scanner_port = config.scanner.port;
+  s.rsi_address = config.robot.rsi_listen_address;
+  s.rsi_port = config.robot.rsi_port;
+  return s;
+}
+
+struct SimCellServer::Impl {
+  explicit Impl(SimCellSettings s)
+      : settings(std::move(s)),
+        stepper(settings.pile, settings.config, settings.seed, settings.faults),
+        robot(robot_config(settings)),
+        modbus(modbus_settings(settings)),
+        scanner(settings.config.scanner, settings.seed ^ 0x5ca11e5ca11eULL),
+        T_flange_sensor(to_isometry(settings.config.scanner.T_flange_sensor)) {
+    if (!(settings.world_step_ms > 0) || !(settings.truth_interval_ms > 0) || !(settings.rsi_restart_ms >= 0)) {
+      throw ConfigError("pelletcell-sim: world step, truth interval must be > 0 and the RSI restart >= 0 ms");
+    }
+    publisher = settings.make_publisher ? settings.make_publisher(settings.scanner_address, settings.scanner_port)
+                                        : make_stream_publisher(settings.scanner_address, settings.scanner_port);
+  }
+
+  SimCellSettings settings;
+  mutable std::mutex world_mutex;  // guards stepper (and through it the world)
+  CellStepper stepper;
+  SimRobot robot;
+  ModbusGripperServer modbus;
+  LaserScannerModel scanner;  // capture thread only (after start)
+  Eigen::Isometry3d T_flange_sensor;
+  std::unique_ptr<ProfilePublisher> publisher;
+
+  std::atomic<bool> running{false};
+  std::mutex wake_mutex;
+  std::condition_variable wake;  // ends the supervisor's waits at stop()
+  std::thread world_thread, capture_thread, supervisor_thread;
+  std::int64_t t0_ns = 0;
+
+  std::atomic<std::uint64_t> world_steps{0}, step_overruns{0}, profiles_captured{0}, profiles_missed{0},
+      profiles_gapped{0}, rsi_sessions{0}, truth_writes{0}, capture_cpu_ns{0};
+  std::atomic<std::uint32_t> pending_gap{0};
+  std::mutex fault_mutex;
+  double pending_modbus_down_ms = 0;  // guarded by fault_mutex
+
+  void world_loop();
+  void capture_loop();
+  void supervisor_loop();
+  void apply_device_fault(const FaultSpec& fault);
+  void write_truth();
+  std::uint64_t next_first_ipoc() const;
+};
+
+void SimCellServer::Impl::world_loop() {
+  const std::int64_t period = ms_to_ns(settings.world_step_ms);
+  const GripperIoMap& map = settings.config.gripper;
+  std::int64_t deadline = monotonic_ns();
+  while (running.load()) {
+    deadline += period;
+    sleep_until_ns(deadline);
+    const std::int64_t now = monotonic_ns();
+    if (now > deadline + period) {
+      step_overruns.fetch_add(1);
+      deadline = now;  // absolute deadlines again from here; no burst of catch-up steps
+    }
+    const Eigen::Isometry3d T_base_flange = to_isometry(robot.tcp_pose());
+    const bool vacuum_on = modbus.coil(map.coil_vacuum_on);
+    const bool blow_off = modbus.coil(map.coil_blow_off);
+    StepOutcome out;
+    {
+      std::lock_guard lock(world_mutex);
+      out = stepper.step(now - t0_ns, T_base_flange, vacuum_on, blow_off);
+    }
+    world_steps.fetch_add(1);
+    modbus.set_discrete_input(map.input_vacuum_ok, out.inputs.vacuum_ok);
+    modbus.set_discrete_input(map.input_part_present, out.inputs.part_present);
+    modbus.set_input_register(map.register_vacuum_mbar,
+                              static_cast<std::uint16_t>(std::clamp(std::lround(out.inputs.vacuum_mbar), 0L, 65535L)));
+    for (const WorldEvent& e : out.events) spdlog::info("{}", event_text(e));
+    for (const FaultSpec& f : out.applied) spdlog::warn("fault: {} (line {})", describe(f), f.line);
+    for (const FaultSpec& f : out.device_faults) apply_device_fault(f);
+  }
+}
+
+void SimCellServer::Impl::apply_device_fault(const FaultSpec& fault) {
+  switch (fault.kind) {
+    case FaultKind::rsi_silence: {
+      const int cycles = static_cast<int>(std::ceil(fault.arg / settings.config.robot.cycle_ms));
+      robot.inject(SimFault::silence, cycles);
+      break;
+    }
+    case FaultKind::modbus_down: {
+      std::lock_guard lock(fault_mutex);
+      pending_modbus_down_ms = std::max(pending_modbus_down_ms, fault.arg);
+      wake.notify_all();
+      break;
+    }
+    case FaultKind::scanner_gap: pending_gap.fetch_add(static_cast<std::uint32_t>(fault.arg)); break;
+    case FaultKind::leak:
+    case FaultKind::slip: break;  // applied inside the world
+  }
+}
+
+// One profile per sensor period on absolute deadlines while a client streams. A slot whose time
+// has passed when the thread gets there is lost like a real transfer loss: the counter and the
+// sensor clock move on (skip_profiles), nothing is sent for it, and it is counted.
+void SimCellServer::Impl::capture_loop() {
+  const std::int64_t period = scanner.profile_period_ns();
+  std::uint64_t cached_version = ~0ULL;
+  ScanWorld scan;
+  bool was_streaming = false;
+  std::int64_t deadline = 0;
+  while (running.load()) {
+    const bool streaming = publisher->streaming();
+    if (streaming != was_streaming) {
+      spdlog::info("scanner: client {} profiles (published {}, dropped {})", streaming ? "started" : "stopped",
+                   publisher->published(), publisher->dropped());
+      was_streaming = streaming;
+      deadline = monotonic_ns() + period;
+    }
+    if (!streaming) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+      continue;
+    }
+    sleep_until_ns(deadline);
+    const std::int64_t now = monotonic_ns();
+    if (const auto missed = (now - deadline) / period; missed > 0) {
+      scanner.skip_profiles(static_cast<std::uint32_t>(missed));
+      profiles_missed.fetch_add(static_cast<std::uint64_t>(missed));
+      deadline += missed * period;
+    }
+    if (const std::uint32_t gap = pending_gap.exchange(0); gap > 0) {
+      scanner.skip_profiles(gap);
+      profiles_gapped.fetch_add(gap);
+      deadline += static_cast<std::int64_t>(gap) * period;
+      continue;
+    }
+    const std::int64_t cpu_before = thread_cpu_ns();
+    {
+      std::lock_guard lock(world_mutex);
+      if (stepper.pile_version() != cached_version) {
+        scan = stepper.scan_world();  // recomputes exposure after a change: a few ms, once
+        cached_version = stepper.pile_version();
+      } else {
+        const std::size_t in_bin = stepper.world().pile().pellets.size();
+        scan.pellets.resize(in_bin);
+        if (const auto held = stepper.world().held_pose()) scan.pellets.push_back(*held);
+      }
+    }
+    const Eigen::Isometry3d T_base_sensor = to_isometry(robot.tcp_pose()) * T_flange_sensor;
+    try {
+      publisher->publish(scanner.capture(scan, T_base_sensor, deadline));
+      profiles_captured.fetch_add(1);
+    } catch (const Error& e) {
+      spdlog::error("scanner: capture failed: {}", e.what());
+    }
+    capture_cpu_ns.fetch_add(static_cast<std::uint64_t>(thread_cpu_ns() - cpu_before));
+    deadline += period;
+  }
+}
+
+std::uint64_t SimCellServer::Impl::next_first_ipoc() const {
+  // IPOC counts milliseconds on the controller; a new session continues from the time now.
+  const std::int64_t cycle = settings.config.robot.cycle_ms;
+  const std::int64_t elapsed_ms = (monotonic_ns() - t0_ns) / 1'000'000;
+  return SimRobotConfig{}.first_ipoc + static_cast<std::uint64_t>((elapsed_ms / cycle + 2) * cycle);
+}
+
+void SimCellServer::Impl::supervisor_loop() {
+  bool robot_running = true;
+  std::int64_t robot_stopped_ns = 0;
+  std::int64_t modbus_up_at_ns = 0;  // 0: up
+  std::size_t modbus_clients = 0;
+  const std::int64_t truth_period = ms_to_ns(settings.truth_interval_ms);
+  std::int64_t next_truth = monotonic_ns() + truth_period;
+  while (running.load()) {
+    {
+      std::unique_lock lock(wake_mutex);
+      wake.wait_for(lock, std::chrono::milliseconds(10));
+    }
+    if (!running.load()) break;
+    const std::int64_t now = monotonic_ns();
+
+    if (robot_running && !robot.running()) {
+      const SimRobotCounters c = robot.counters();
+      spdlog::info("rsi: session ended ({}) after {} cycles, {} good replies; next in {} ms", to_string(c.stop_reason),
+                   c.cycles, c.good_replies, settings.rsi_restart_ms);
+      robot_running = false;
+      robot_stopped_ns = now;
+    }
+    if (!robot_running && now - robot_stopped_ns >= ms_to_ns(settings.rsi_restart_ms)) {
+      const KukaFrame at = robot.tcp_pose();
+      robot.set_start_pose(at);
+      const std::uint64_t ipoc = next_first_ipoc();
+      robot.start(ipoc);
+      rsi_sessions.fetch_add(1);
+      robot_running = true;
+      spdlog::info("rsi: session started at IPOC {} from ({:.3f}, {:.3f}, {:.3f}, {:.3f}, {:.3f}, {:.3f})", ipoc, at.x_mm,
+                   at.y_mm, at.z_mm, at.a_deg, at.b_deg, at.c_deg);
+    }
+
+    double down_ms = 0;
+    {
+      std::lock_guard lock(fault_mutex);
+      std::swap(down_ms, pending_modbus_down_ms);
+    }
+    if (down_ms > 0) {
+      if (modbus.running()) modbus.stop();
+      modbus_up_at_ns = std::max(modbus_up_at_ns, now + ms_to_ns(down_ms));
+      spdlog::warn("modbus: server down for {} ms", down_ms);
+    }
+    if (modbus_up_at_ns != 0 && now >= modbus_up_at_ns) {
+      try {
+        modbus.start();
+        modbus_up_at_ns = 0;
+        spdlog::warn("modbus: server up again on port {}", modbus.port());
+      } catch (const Error& e) {
+        modbus_up_at_ns = now + ms_to_ns(50);
+        spdlog::error("modbus: restart failed ({}), retrying", e.what());
+      }
+    }
+    if (const std::size_t clients = modbus.clients(); clients != modbus_clients) {
+      spdlog::info("modbus: {} client(s) connected (was {})", clients, modbus_clients);
+      modbus_clients = clients;
+    }
+
+    if (!settings.truth_path.empty() && now >= next_truth) {
+      write_truth();
+      next_truth = now + truth_period;
+    }
+  }
+}
+
+void SimCellServer::Impl::write_truth() {
+  if (settings.truth_path.empty()) return;
+  std::string text;
+  {
+    std::lock_guard lock(world_mutex);
+    text = stepper.truth_json();
+  }
+  if (write_atomically(settings.truth_path, text)) {
+    truth_writes.fetch_add(1);
+  } else {
+    spdlog::error("truth: cannot write {}", settings.truth_path);
+  }
+}
+
+SimCellServer::SimCellServer(SimCellSettings settings) : impl_(std::make_unique<Impl>(std::move(settings))) {}
+
+SimCellServer::~SimCellServer() { stop(); }
+
+void SimCellServer::start() {
+  Impl& m = *impl_;
+  if (m.running.load()) return;
+  m.modbus.start();
+  try {
+    m.publisher->start();
+  } catch (...) {
+    m.modbus.stop();
+    throw;
+  }
+  m.t0_ns = monotonic_ns();
+  m.running.store(true);
+  m.robot.start();
+  m.rsi_sessions.fetch_add(1);
+  const KukaFrame at = m.settings.config.robot.rsi_start;
+  spdlog::info("rsi: session started at IPOC {} from ({:.3f}, {:.3f}, {:.3f}, {:.3f}, {:.3f}, {:.3f}), sending to {}:{}",
+               SimRobotConfig{}.first_ipoc, at.x_mm, at.y_mm, at.z_mm, at.a_deg, at.b_deg, at.c_deg,
+               m.settings.rsi_address, m.settings.rsi_port);
+  m.world_thread = std::thread([&m] { m.world_loop(); });
+  m.capture_thread = std::thread([&m] { m.capture_loop(); });
+  m.supervisor_thread = std::thread([&m] { m.supervisor_loop(); });
+}
+
+void SimCellServer::stop() {
+  Impl& m = *impl_;
+  if (!m.running.exchange(false)) return;
+  m.wake.notify_all();
+  for (std::thread* t : {&m.supervisor_thread, &m.capture_thread, &m.world_thread})
+    if (t->joinable()) t->join();
+  m.robot.stop();
+  m.modbus.stop();
+  m.publisher->stop();
+  m.write_truth();
+  spdlog::info("pelletcell-sim: stopped after {} world steps", m.world_steps.load());
+}
+
+std::uint16_t SimCellServer::modbus_port() const { return impl_->modbus.port(); }
+std::uint16_t SimCellServer::scanner_port() const { return impl_->publisher->port(); }
+
+std::string SimCellServer::ready_line() const {
+  const SimCellSettings& s = impl_->settings;
+  return "READY rsi=" + s.rsi_address + ":" + std::to_string(s.rsi_port) + " modbus=" + s.modbus_address + ":" +
+         std::to_string(modbus_port()) + " scanner=" + s.scanner_address + ":" + std::to_string(scanner_port());
+}
+
+std::string SimCellServer::truth_json() const {
+  std::lock_guard lock(impl_->world_mutex);
+  return impl_->stepper.truth_json();
+}
+
+std::string SimCellServer::snapshot_json() const {
+  std::lock_guard lock(impl_->world_mutex);
+  return impl_->stepper.world().snapshot_json();
+}
+
+void SimCellServer::inspect(const std::function<void(const CellWorld&)>& reader) const {
+  std::lock_guard lock(impl_->world_mutex);
+  reader(impl_->stepper.world());
+}
+
+SimCellStats SimCellServer::stats() const {
+  const Impl& m = *impl_;
+  SimCellStats s;
+  s.world_steps = m.world_steps.load();
+  s.step_overruns = m.step_overruns.load();
+  s.profiles_captured = m.profiles_captured.load();
+  s.profiles_missed = m.profiles_missed.load();
+  s.profiles_gapped = m.profiles_gapped.load();
+  s.profiles_published = m.publisher->published();
+  s.profiles_dropped = m.publisher->dropped();
+  s.capture_cpu_us_mean = s.profiles_captured ? static_cast<double>(m.capture_cpu_ns.load()) * 1e-3 /
+                                                    static_cast<double>(s.profiles_captured)
+                                              : 0;
+  s.rsi_sessions = m.rsi_sessions.load();
+  s.truth_writes = m.truth_writes.load();
+  {
+    std::lock_guard lock(m.world_mutex);
+    s.rejected_steps = m.stepper.rejected_steps();
+    s.faults_applied = m.stepper.faults_applied();
+  }
+  return s;
+}
+
+SimRobotCounters SimCellServer::robot_counters() const { return impl_->robot.counters(); }
+KukaFrame SimCellServer::flange_pose() const { return impl_->robot.tcp_pose(); }
+
+}  // namespace pelletcell::sim
