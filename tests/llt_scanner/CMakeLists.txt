@@ -1,0 +1,8 @@
+pelletcell_test(NAME test_llt_scanner LABEL unit
+  SOURCES test_wire_format.cpp test_recording.cpp
+  LIBS hal_llt_scanner)
+if(TARGET sim_scanner_stream)
+  pelletcell_test(NAME test_profile_stream LABEL integration TIMEOUT 120
+    SOURCES test_stream_loopback.cpp test_stream_faults.cpp
+    LIBS hal_llt_scanner sim_scanner_stream)
+endif()
