@@ -94,6 +94,7 @@ bool pick_is_valid(const std::vector<Cylinder>& truth, int t, const PickCandidat
 
 int main(int argc, char** argv) {
   int scenes = 24;
+  int only_scene = -1;  // --only N: just scene N of the series (same seed, size and count)
   bool verbose = false;
   std::uint64_t seed = 1;
   double spacing = 0.1;
@@ -113,6 +114,7 @@ int main(int argc, char** argv) {
     else if (flag == "--seed") seed = std::strtoull(value.c_str(), nullptr, 10);
     else if (flag == "--methods") methods = split(value);
     else if (flag == "--verbose") verbose = value == "1";
+    else if (flag == "--only") only_scene = std::atoi(value.c_str());
     else if (flag == "--spacing") spacing = std::atof(value.c_str());
     else if (flag == "--speed") speed = std::atof(value.c_str());
     else if (flag == "--config") config_path = value;
@@ -132,6 +134,7 @@ int main(int argc, char** argv) {
   if (speed <= 0) speed = std::min(250.0, config.robot.max_speed_mm_s);
   double observed_cell_mm = 0;
   for (int s = 0; s < scenes; ++s) {
+    if (only_scene >= 0 && s != only_scene) continue;
     SyntheticPileParams sp;
     sp.bin = source == "sim" ? config.bin : sim_bin();
     const bool small = s % 2 == 1;
@@ -229,8 +232,15 @@ int main(int argc, char** argv) {
         tot.exposed_no_end += end_seen[t] ? 0 : 1;
         tot.exposed_found += found[t];
         if (verbose && !found[t]) {
-          std::fprintf(stderr, "%s scene %d truth %zu tilt %.1f exposed %.2f: missed\n", method.c_str(), s, t,
-                       tilt_deg(pile.pellets[t].axis), exposure_of[t]);
+          const Cylinder& tc = pile.pellets[t];
+          double nearest = 1e9, angle = 0;
+          for (const auto& d : dets) {
+            const double dist = (d.pose.center_mm - tc.center_mm).norm();
+            if (dist < nearest) nearest = dist, angle = axis_angle_deg(d.pose.axis, tc.axis);
+          }
+          std::fprintf(stderr, "%s scene %d truth %zu at %.1f %.1f %.1f axis %.2f %.2f %.2f tilt %.1f exposed %.2f: missed (nearest detection %.2f mm, %.1f deg)\n",
+                       method.c_str(), s, t, tc.center_mm.x(), tc.center_mm.y(), tc.center_mm.z(), tc.axis.x(), tc.axis.y(),
+                       tc.axis.z(), tilt_deg(tc.axis), exposure_of[t], nearest, angle);
         }
       }
       const auto plan = plan_picks(dets, exposed_fractions(pile.cloud, dets, pp), pp);
@@ -240,6 +250,14 @@ int main(int argc, char** argv) {
         if (matched[d] >= 0 && !end_seen[static_cast<std::size_t>(matched[d])]) ++tot.pickable_no_end;
         const int t = match(pile.pellets, dets[d].pose, 1.0, 5);
         if (t < 0) {
+          if (verbose) {
+            const int near = match(pile.pellets, dets[d].pose, 3 * R, 90);
+            const double dist = near < 0 ? -1 : (dets[d].pose.center_mm - pile.pellets[near].center_mm).norm();
+            std::fprintf(stderr, "%s scene %d detection %zu at %.1f %.1f %.1f: false pickable (nearest truth %d at %.2f mm, %.1f deg), rms %.3f confidence %.2f\n",
+                         method.c_str(), s, d, dets[d].pose.center_mm.x(), dets[d].pose.center_mm.y(), dets[d].pose.center_mm.z(),
+                         near, dist, near < 0 ? 0.0 : axis_angle_deg(dets[d].pose.axis, pile.pellets[near].axis),
+                         dets[d].fit_rms_mm, dets[d].confidence);
+          }
           ++tot.pickable_false;
           continue;
         }

@@ -26,6 +26,10 @@ struct Detection {
   double fit_rms_mm = 0;                 // residual of the supporting points to the model
   int support_points = 0;                // cloud points explained by this pellet
   double confidence = 0;                 // 0..1, method-specific
+  // Whether the data fixes the centre along the axis (an end or cap seen). False: e.g. a lying
+  // pellet with both ends hidden or shadowed; its centre may be off by axial_uncertainty_mm.
+  bool axial_position_observed = true;
+  double axial_uncertainty_mm = 0;
 };
 
 class Detector {

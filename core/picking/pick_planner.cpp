@@ -64,6 +64,19 @@ double wall_gap(const Face& f, double tool_r, const PickParams& p) {
   return gap - tool_r;
 }
 
+// Why the pose is not known well enough for a sealed pick (empty if it is).
+std::string pose_problem(const Detection& d, const PickParams& p) {
+  std::ostringstream m;
+  if (!d.axial_position_observed) {
+    m << "position along the axis not in the data (+-" << std::lround(10 * d.axial_uncertainty_mm) / 10.0 << " mm)";
+  } else if (d.axial_uncertainty_mm > p.max_axial_uncertainty_mm) {
+    m << "position along the axis uncertain (+-" << std::lround(10 * d.axial_uncertainty_mm) / 10.0 << " mm)";
+  } else if (d.fit_rms_mm > p.max_fit_rms_mm) {
+    m << "weak fit (rms " << std::lround(1000 * d.fit_rms_mm) / 1000.0 << " mm)";
+  }
+  return m.str();
+}
+
 }  // namespace
 
 PickParams pick_params_from_config(const CellConfig& config) {
@@ -163,6 +176,7 @@ PickPlan plan_picks(const std::vector<Detection>& detections, const std::vector<
       }
     }
     if (first_problem.empty() && chosen == nullptr) first_problem = "no feasible face";
+    if (first_problem.empty()) first_problem = pose_problem(detections[i], params);
     if (first_problem.empty() && pick.exposed < params.min_exposed) {
       std::ostringstream m;
       m << "only " << std::lround(100 * pick.exposed) << " % exposed";

@@ -27,6 +27,10 @@ struct PickParams {
   double batch_margin_mm = 2.0;          // an earlier pick's tool path must pass this far away
   double min_exposed = 0.5;              // less exposed pellets are not picked from this scan
   double max_incidence_deg = 80;         // of the scanner, for the exposure estimate
+  // A sealed cup needs the pose, not a guess: a detection placed along its axis by no end in the
+  // data, or off by more than this, or fitted worse than max_fit_rms_mm, is not picked.
+  double max_axial_uncertainty_mm = 1.0;
+  double max_fit_rms_mm = 0.15;
 };
 
 PickParams pick_params_from_config(const CellConfig& config);

@@ -92,3 +92,32 @@ TEST_CASE("model on scanner-model clouds: a lying pellet whose end is in the bin
   CHECK(worst_centre_error({on_floor(bin.x_min_mm + 15, 0, 90, 0, bin)}, 100) < 0.1);
   CHECK(worst_centre_error({on_floor(bin.x_max_mm - 15, 0, 90, 0, bin)}, 100) < 0.1);
 }
+
+TEST_CASE("model on scanner-model clouds: small lying pellets in a V share one smooth patch", "[model][sim]") {
+  // From a physics pile (seed 20, 8x10): the two mantles meet at a shallow crease and grow into
+  // one patch that is no single cylinder; both were missed before pieces of it were proposed.
+  const BinSpec& bin = sim_cell().bin;
+  const std::vector<Cylinder> truth = {on_floor(525.6, 16.8, 90, -23.5, bin, 8, 10),
+                                       on_floor(537.7, 16.1, 90, 19.3, bin, 8, 10)};
+  CHECK(worst_centre_error(truth, 250, 8, 10) < 0.15);
+}
+
+TEST_CASE("model on scanner-model clouds: a lying pellet in the wall shadow against a standing one", "[model][sim]") {
+  // The lying pellet's x_min end is in the wall's detector shadow and its other end abuts a
+  // standing pellet whose cap is higher than the mantle: no end proves where it is. Placed from
+  // the shadow's edge it overlapped the standing pellet, which was then dropped; the standing
+  // pellet bounds it instead, and it is flagged as not placed by the data.
+  const BinSpec& bin = sim_cell().bin;
+  const Cylinder standing = on_floor(bin.x_min_mm + 27.3, 0, 0, 0, bin);
+  const Cylinder lying = on_floor(bin.x_min_mm + 13.2, 0, 90, 0, bin);
+  const auto dets = make_model_detector()->detect(scan({standing, lying}, 250), detection_params(bin));
+  const int s = nearest(dets, standing), l = nearest(dets, lying);
+  REQUIRE(s >= 0);
+  REQUIRE(l >= 0);
+  REQUIRE(s != l);
+  CHECK((dets[static_cast<std::size_t>(s)].pose.center_mm - standing.center_mm).norm() < 0.1);
+  CHECK(dets[static_cast<std::size_t>(s)].axial_position_observed);
+  CHECK((dets[static_cast<std::size_t>(l)].pose.center_mm - lying.center_mm).norm() < 0.5);
+  CHECK_FALSE(dets[static_cast<std::size_t>(l)].axial_position_observed);
+  CHECK(dets[static_cast<std::size_t>(l)].axial_uncertainty_mm > 0.5);
+}

@@ -142,3 +142,34 @@ TEST_CASE("batch: an earlier pick's tool path passing near a later pellet keeps 
 TEST_CASE("plan_picks refuses mismatched input", "[picking]") {
   CHECK_THROWS(plan_picks({pellet(50, 40, 0)}, {}, params()));
 }
+
+TEST_CASE("a pose the data does not fix is not picked: position along the axis guessed", "[picking]") {
+  // A lying pellet whose ends are both hidden: the cup could land off its end or on a neighbour.
+  auto guessed = pellet(50, 40, 90, 30);
+  guessed.axial_position_observed = false;
+  guessed.axial_uncertainty_mm = 2.5;
+  const auto pl = plan({guessed, pellet(20, 20, 0)});
+  CHECK_FALSE(pl.picks[0].pickable);
+  CHECK(pl.picks[0].reason.find("along the axis") != std::string::npos);
+  CHECK(pl.picks[0].reason.find("2.5") != std::string::npos);
+  CHECK(pl.picks[1].pickable);
+  CHECK(pl.batch == std::vector<int>{1});
+  CHECK(pl.order.front() == 1);
+}
+
+TEST_CASE("a pose the data does not fix is not picked: large uncertainty or a weak fit", "[picking]") {
+  PickParams p = params();
+  auto uncertain = pellet(50, 40, 90, 30);
+  uncertain.axial_uncertainty_mm = p.max_axial_uncertainty_mm + 0.2;
+  CHECK_FALSE(plan({uncertain}, p).picks[0].pickable);
+  uncertain.axial_uncertainty_mm = p.max_axial_uncertainty_mm - 0.2;
+  CHECK(plan({uncertain}, p).picks[0].pickable);
+
+  auto weak = pellet(50, 40, 0);
+  weak.fit_rms_mm = p.max_fit_rms_mm + 0.05;
+  const auto pl = plan({weak}, p);
+  CHECK_FALSE(pl.picks[0].pickable);
+  CHECK(pl.picks[0].reason.find("weak fit") != std::string::npos);
+  weak.fit_rms_mm = p.max_fit_rms_mm - 0.05;
+  CHECK(plan({weak}, p).picks[0].pickable);
+}

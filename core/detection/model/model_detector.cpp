@@ -83,6 +83,39 @@ bool same_pellet(const Cylinder& a, const Cylinder& b) {
   return (a.center_mm - b.center_mm).norm() < a.radius_mm && axis_angle_deg(a.axis, b.axis) < 25;
 }
 
+// Accepted pellets touch; closer than this they overlap.
+constexpr double kContactMm = 0.2;
+
+bool fits_among(const Cylinder& pose, const std::vector<model::FitResult*>& accepted, double max_penetration_mm) {
+  const double reach = pose.length_mm + 2 * pose.radius_mm;
+  for (const auto* other : accepted) {
+    if ((pose.center_mm - other->pose.center_mm).norm() > reach) continue;
+    if (same_pellet(pose, other->pose) || penetration_depth(pose, other->pose, 1.0) > max_penetration_mm) return false;
+  }
+  return true;
+}
+
+// A pellet whose ends are not both in the data may sit anywhere along its axis that keeps the
+// observed mantle run on it; where it overlaps an accepted pellet, that solid neighbour bounds
+// it: take the nearest position within the run's slide that only touches its neighbours.
+void slide_to_fit(model::FitResult& fit, const std::vector<model::FitResult*>& accepted) {
+  const double half = 0.5 * fit.pose.length_mm, tolerance = 0.3;
+  const double lo = fit.run_hi_mm - half - tolerance, hi = fit.run_lo_mm + half + tolerance;
+  constexpr double kStep = 0.1;
+  for (double m = kStep; m <= std::max(-lo, hi) + kStep; m += kStep) {
+    for (double shift : {-m, m}) {
+      if (shift < lo || shift > hi) continue;
+      Cylinder moved = fit.pose;
+      moved.center_mm += shift * moved.axis;
+      if (!fits_among(moved, accepted, kContactMm)) continue;
+      fit.pose = moved;
+      fit.run_lo_mm -= shift;
+      fit.run_hi_mm -= shift;
+      return;
+    }
+  }
+}
+
 class ModelDetector final : public Detector {
  public:
   std::string_view name() const override { return "model"; }
@@ -132,18 +165,13 @@ class ModelDetector final : public Detector {
       if (fit.plausible && !outside_bin(fit.pose, in.bin)) fits.push_back(std::move(fit));
     }
     std::sort(fits.begin(), fits.end(), [](const auto& a, const auto& b) { return a.score > b.score; });
+    // Pellets the data places along their axis come first: a guessed one must not push them out.
+    std::stable_partition(fits.begin(), fits.end(), [](const auto& f) { return f.axial_observed; });
 
-    std::vector<const model::FitResult*> accepted;
-    for (const auto& fit : fits) {
-      bool conflict = false;
-      for (const auto* other : accepted) {
-        if (same_pellet(fit.pose, other->pose) ||
-            penetration_depth(fit.pose, other->pose, 1.0) > params.max_penetration_mm) {
-          conflict = true;
-          break;
-        }
-      }
-      if (!conflict) accepted.push_back(&fit);
+    std::vector<model::FitResult*> accepted;
+    for (auto& fit : fits) {
+      if (!fit.axial_observed && !fits_among(fit.pose, accepted, kContactMm)) slide_to_fit(fit, accepted);
+      if (fits_among(fit.pose, accepted, params.max_penetration_mm)) accepted.push_back(&fit);
     }
 
     std::vector<Detection> out;
@@ -156,7 +184,9 @@ class ModelDetector final : public Detector {
       d.fit_rms_mm = fit->rms_mm;
       d.support_points = fit->support_points;
       const double fit_quality = std::clamp(1.0 - fit->rms_mm / params.max_fit_rms_mm, 0.0, 1.0);
-      d.confidence = std::clamp(fit->exposure.fraction(), 0.0, 1.0) * fit_quality * (fit->ends_known ? 1.0 : 0.5);
+      d.confidence = std::clamp(fit->exposure.fraction(), 0.0, 1.0) * fit_quality * (fit->axial_observed ? 1.0 : 0.5);
+      d.axial_position_observed = fit->axial_observed;
+      d.axial_uncertainty_mm = fit->axial_uncertainty_mm;
       out.push_back(d);
     }
     return out;

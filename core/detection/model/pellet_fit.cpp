@@ -163,7 +163,16 @@ double densest_window(const HeightGrid& grid, const Cylinder& cyl, const std::ve
 }
 
 // Position along the axis for a pellet whose top cap is not seen: from the mantle extent.
-void place_along_axis(const HeightGrid& grid, Cylinder& cyl, bool& ends_known) {
+struct AxialPlacement {
+  bool observed = true;
+  double uncertainty_mm = 0;
+  double run_lo = 0, run_hi = 0;  // relative to the placed centre
+};
+
+// An end proven real fixes the position to about this (raw-point extent against the true end).
+constexpr double kEndPlacementMm = 0.3;
+
+void place_along_axis(const HeightGrid& grid, Cylinder& cyl, AxialPlacement& placement) {
   const double R = cyl.radius_mm, L = cyl.length_mm;
   const Eigen::Vector3d a = cyl.axis;
   Cylinder longer = cyl;
@@ -212,9 +221,12 @@ void place_along_axis(const HeightGrid& grid, Cylinder& cyl, bool& ends_known) {
     }
   }
   const double extent = t_hi - t_lo;
+  const double slack = 0.5 * std::max(0.0, L - extent);  // how far the data lets the pellet slide
   double t_c;
-  ends_known = true;
+  placement.observed = true;
+  placement.uncertainty_mm = std::min(slack, kEndPlacementMm);
   // The end with the stronger proof of being real fixes the pellet; equal proof: the middle.
+  // Only a free end is proof: a shadowed one may hide more of the pellet.
   auto strength = [](EndEvidence e) { return e == EndEvidence::free ? 2 : e == EndEvidence::unknown ? 1 : 0; };
   if (extent >= L - 0.6 && extent <= L + 1.0) {
     t_c = 0.5 * (t_lo + t_hi);
@@ -228,10 +240,18 @@ void place_along_axis(const HeightGrid& grid, Cylinder& cyl, bool& ends_known) {
       t_c = t_lo + 0.5 * L;
     } else {
       t_c = 0.5 * (t_lo + t_hi);
-      ends_known = hi == 2;
+    }
+    if (hi == lo) {  // the middle: off by up to the slack either way
+      placement.observed = hi == 2 && slack <= 1.0;
+      placement.uncertainty_mm = slack;
+    } else if (std::max(hi, lo) < 2) {  // from a shadowed end: anywhere in the slide
+      placement.observed = false;
+      placement.uncertainty_mm = 2 * slack;
     }
   }
   cyl.center_mm += t_c * a;
+  placement.run_lo = t_lo - t_c;
+  placement.run_hi = t_hi - t_c;
 }
 
 Cylinder perturbed(const Cylinder& c, const Eigen::Matrix<double, 5, 1>& d, const Eigen::Vector3d& u,
@@ -324,6 +344,7 @@ FitResult fit_pellet(const HeightGrid& grid, const Cylinder& initial, const Mode
   // Wide gates and scales first (the hypothesis may be off by a millimetre), then tight.
   const std::array<double, 9> gates = {2.0, 1.0, 0.7, 0.5, 0.5, 0.5, 0.4, 0.4, 0.4};
   std::vector<Eigen::Vector3d> rim;
+  AxialPlacement placement;
   for (std::size_t it = 0; it < gates.size(); ++it) {
     const Support s = gather_support(grid, cyl, gates[it]);
     if (s.points.size() < 6) break;
@@ -332,12 +353,17 @@ FitResult fit_pellet(const HeightGrid& grid, const Cylinder& initial, const Mode
     const Cylinder before = cyl;
     gauss_newton_step(cyl, s.points, rim, params.radius_mm - params.rim_bias_mm,
                       it < 6 ? gates[it] / 6 : 0.02);
-    if (!result.cap_seen) place_along_axis(grid, cyl, result.ends_known);
+    placement = AxialPlacement{};
+    if (!result.cap_seen) place_along_axis(grid, cyl, placement);
     const bool settled = (cyl.center_mm - before.center_mm).norm() < 0.002 &&
                          axis_angle_deg(cyl.axis, before.axis) < 0.01;
     if (settled && it >= 6) break;
   }
   result.pose = cyl;
+  result.axial_observed = placement.observed;
+  result.axial_uncertainty_mm = placement.uncertainty_mm;
+  result.run_lo_mm = placement.run_lo;
+  result.run_hi_mm = placement.run_hi;
   result.rim_points = static_cast<int>(rim.size());
   const Support final_support = gather_support(grid, cyl, params.support_tolerance_mm);
   double sq = 0;
@@ -366,7 +392,7 @@ FitResult fit_pellet(const HeightGrid& grid, const Cylinder& initial, const Mode
                      result.rms_mm <= params.max_fit_rms_mm &&
                      see_through <= params.max_see_through_share;
   // Of two fits of one pellet the one that explains the points better wins.
-  result.score = result.support_cells * (1.0 - 2.0 * see_through) * (result.ends_known ? 1.0 : 0.7) /
+  result.score = result.support_cells * (1.0 - 2.0 * see_through) * (result.axial_observed ? 1.0 : 0.7) /
                  (1.0 + result.rms_mm / 0.05) / (1.0 + result.rim_rms_mm / 0.1);
   return result;
 }

@@ -20,7 +20,11 @@ struct FitResult {
   int rim_points = 0;
   double rim_rms_mm = 0;   // radial residual of the top cap's rim points (0 if too few)
   bool cap_seen = false;
-  bool ends_known = true;  // false: both ends of a lying pellet hidden, position along axis guessed
+  // Position along the axis when the top cap is not seen: it rests on a real end in the data (or
+  // the full extent) when `axial_observed`; otherwise it is a guess within +- axial_uncertainty_mm.
+  bool axial_observed = true;
+  double axial_uncertainty_mm = 0;
+  double run_lo_mm = 0, run_hi_mm = 0;  // the observed mantle run along the axis, from the centre
   Exposure exposure;
   double score = 0;
   bool plausible = false;  // passes support, residual and see-through checks

@@ -144,24 +144,27 @@ std::vector<Cylinder> propose_from_cap(const HeightGrid& grid, const Region& reg
   return out;
 }
 
-std::vector<Cylinder> propose_from_mantle(const HeightGrid& grid, const std::vector<CellNormal>& normals,
-                                          const Region& region, const ModelParams& params) {
+namespace {
+
+// One smooth patch of one mantle (empty if the cells are not on one cylinder of this radius).
+std::vector<Cylinder> propose_from_mantle_cells(const HeightGrid& grid, const std::vector<CellNormal>& normals,
+                                                const std::vector<int>& cells, const ModelParams& params) {
   const double R = params.radius_mm, L = params.length_mm;
   Eigen::Matrix3d scatter = Eigen::Matrix3d::Zero();
   Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-  for (int i : region.cells) {
+  for (int i : cells) {
     const Eigen::Vector3d nn = normals[i].normal.cast<double>();
     scatter += nn * nn.transpose();
     mean += grid.point(i).cast<double>();
   }
-  mean /= static_cast<double>(region.cells.size());
+  mean /= static_cast<double>(cells.size());
   Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es;
-  es.computeDirect(scatter / static_cast<double>(region.cells.size()));
+  es.computeDirect(scatter / static_cast<double>(cells.size()));
   Eigen::Vector3d axis = es.eigenvectors().col(0);
   if (es.eigenvalues()(1) < 0.01) {
     // Normals nearly all alike (a narrow strip): the axis runs along the strip instead.
     Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
-    for (int i : region.cells) {
+    for (int i : cells) {
       const Eigen::Vector3d d = grid.point(i).cast<double>() - mean;
       cov += d * d.transpose();
     }
@@ -175,7 +178,7 @@ std::vector<Cylinder> propose_from_mantle(const HeightGrid& grid, const std::vec
   std::vector<Eigen::Vector2d> q;
   Eigen::Vector2d c = Eigen::Vector2d::Zero();
   double tmin = 1e300, tmax = -1e300;
-  for (int i : region.cells) {
+  for (int i : cells) {
     const Eigen::Vector3d d = grid.point(i).cast<double>() - mean;
     const Eigen::Vector3d nn = normals[i].normal.cast<double>();
     Eigen::Vector2d m(nn.dot(u), nn.dot(v));
@@ -206,6 +209,42 @@ std::vector<Cylinder> propose_from_mantle(const HeightGrid& grid, const std::vec
   }
   std::vector<Cylinder> out;
   for (double t : positions) out.push_back(make_cylinder(line_point + t * axis, axis, params));
+  return out;
+}
+
+}  // namespace
+
+std::vector<Cylinder> propose_from_mantle(const HeightGrid& grid, const std::vector<CellNormal>& normals,
+                                          const Region& region, const ModelParams& params) {
+  std::vector<Cylinder> out = propose_from_mantle_cells(grid, normals, region.cells, params);
+  // A smooth patch over several pellets (lying side by side at a shallow crease, end to end at an
+  // angle, one on another) is not one cylinder: propose from pieces of it instead, discs of one
+  // radius around seeds a radius apart, each small enough to lie mostly on one pellet.
+  const double cell = grid.cell_mm(), R = params.radius_mm;
+  const double one_mantle_cells = 0.9 * 2 * R * params.length_mm / (cell * cell);
+  if (!out.empty() && static_cast<double>(region.cells.size()) < 1.3 * one_mantle_cells) return out;
+  const int step = std::max(1, static_cast<int>(std::lround(R / cell)));
+  const int reach = static_cast<int>(std::ceil(R / cell));
+  std::unordered_set<int> members(region.cells.begin(), region.cells.end());
+  std::vector<int> piece;
+  for (int seed : region.cells) {
+    const int sx = grid.ix_of(seed), sy = grid.iy_of(seed);
+    if (sx % step != 0 || sy % step != 0) continue;
+    piece.clear();
+    for (int dy = -reach; dy <= reach; ++dy)
+      for (int dx = -reach; dx <= reach; ++dx) {
+        if (dx * dx + dy * dy > reach * reach || !grid.inside(sx + dx, sy + dy)) continue;
+        const int i = grid.index(sx + dx, sy + dy);
+        if (members.count(i)) piece.push_back(i);
+      }
+    if (piece.size() < 0.5 * 3.14159 * reach * reach) continue;
+    for (const Cylinder& c : propose_from_mantle_cells(grid, normals, piece, params)) {
+      const bool known = std::any_of(out.begin(), out.end(), [&](const Cylinder& o) {
+        return (o.center_mm - c.center_mm).norm() < 0.5 * R && axis_angle_deg(o.axis, c.axis) < 10;
+      });
+      if (!known) out.push_back(c);
+    }
+  }
   return out;
 }
 
