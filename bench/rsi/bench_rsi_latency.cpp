@@ -1,11 +1,19 @@
 // Reply latency and late replies of the RSI driver against the simulated robot over loopback
 // UDP, first on a quiet machine (baseline) and then while child processes load every CPU.
 //   bench_rsi_latency [--cycles N] [--baseline-cycles N] [--load-processes N] [--no-realtime]
-// Prints a table: cycles, late replies (robot side), RSITimeouts, reply latency p50/p99/p99.9/max.
+//                     [--driver-cpu N] [--robot-cpu N] [--spin-us N] [--robot-spin-us N] [--compare]
+//                     [--show-late N]
+// --compare runs the loaded case four times: nothing pinned, driver and robot pinned to
+// different CPUs, + the driver spinning before the due telegram, + the simulated controller
+// spinning before its tick. Each late cycle is attributed: either the simulated controller's own telegram
+// left late (its clock slipped: not the sensor's fault) or it left on time and the reply still
+// missed the next tick (the driver's share, whatever stalled it). Late cycles of the second kind
+// are listed with what the driver saw of them.
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstring>
@@ -20,12 +28,26 @@ using namespace pelletcell;
 
 namespace {
 
+struct Options {
+  std::uint64_t cycles = 50000, baseline_cycles = 5000;
+  int load_processes = static_cast<int>(std::thread::hardware_concurrency());
+  bool realtime = true;
+  int driver_cpu = -1, robot_cpu = -1, spin_us = 0, robot_spin_us = 0;
+  bool compare = false;
+  int show_late = 10;
+};
+
+struct Variant {
+  std::string name;
+  int driver_cpu, robot_cpu, spin_us, robot_spin_us;
+};
+
 struct Row {
   std::string name;
-  std::uint64_t cycles = 0, late = 0, timeouts = 0, stale = 0, tick_overruns = 0, interval_warnings = 0;
-  double interval_max_ms = 0;
-  rsi::LatencySummary latency{};
-  bool realtime = false;
+  sim::SimRobotCounters robot;
+  rsi::RsiStatus driver;
+  double round_trip_p999_us = 0, round_trip_max_us = 0;  // as the robot saw it (kernel stamps)
+  std::vector<std::string> driver_late;  // one line per late cycle with the robot on time
 };
 
 std::vector<pid_t> start_load(int processes) {
@@ -46,78 +68,162 @@ void stop_load(const std::vector<pid_t>& children) {
   for (const pid_t pid : children) waitpid(pid, nullptr, 0);
 }
 
-Row run(const std::string& name, std::uint64_t cycles, bool realtime) {
+std::string describe_driver_late(const sim::SimCycleRecord& r, const std::vector<rsi::CycleLogEntry>& log) {
+  char line[256];
+  const auto it = std::find_if(log.begin(), log.end(), [&](const rsi::CycleLogEntry& e) { return e.ipoc == r.ipoc; });
+  const double sent_late_us = static_cast<double>(r.send_lateness_ns) / 1e3;
+  if (it == log.end()) {
+    std::snprintf(line, sizeof(line), "IPOC %llu: telegram left %.0f us after its tick; the driver never answered it",
+                  static_cast<unsigned long long>(r.ipoc), sent_late_us);
+  } else {
+    std::snprintf(line, sizeof(line),
+                  "IPOC %llu: telegram left %.0f us after its tick; driver read it %.0f us after the kernel got it, "
+                  "reply sent %.0f us after receipt",
+                  static_cast<unsigned long long>(r.ipoc), sent_late_us, static_cast<double>(it->wakeup_ns) / 1e3,
+                  static_cast<double>(it->latency_ns) / 1e3);
+  }
+  return line;
+}
+
+Row run(const std::string& name, std::uint64_t cycles, const Options& options, const Variant& variant) {
   rsi::RsiDriverSettings settings;
   settings.port = 0;
-  settings.realtime = realtime;
+  settings.realtime = options.realtime;
+  settings.cpu = variant.driver_cpu;
+  settings.spin_us = variant.spin_us;
+  settings.cycle_log_size = cycles + 1000;  // keep every cycle for the attribution below
   rsi::RsiDriver driver;
   driver.configure(settings);
   sim::SimRobotConfig config;
   config.sensor_port = driver.bound_port();
-  config.realtime = realtime;
-  config.record_capacity = 0;
+  config.realtime = options.realtime;
+  config.cpu = variant.robot_cpu;
+  config.spin_us = variant.robot_spin_us;
+  config.record_capacity = cycles + 1000;
   sim::SimRobot robot(config);
   driver.activate();
   robot.start();
   while (robot.running() && robot.counters().cycles < cycles) std::this_thread::sleep_for(std::chrono::milliseconds(20));
   robot.stop();
-  const auto status = driver.status();
-  driver.deactivate();
-  const auto c = robot.counters();
   Row row;
   row.name = name;
-  row.cycles = c.cycles;
-  row.late = c.late_cycles;
-  row.timeouts = c.stop_reason == sim::SimStopReason::rsi_timeout ? 1 : 0;
-  row.stale = status.counters.stale_skipped;
-  row.latency = status.reply_latency;
-  row.tick_overruns = c.tick_overruns;
-  row.interval_warnings = status.counters.interval_warnings;
-  row.interval_max_ms = status.counters.interval_max_ms;
-  row.realtime = status.realtime_scheduling;
+  row.driver = driver.status();
+  driver.deactivate();
+  row.robot = robot.counters();
+
+  const auto record = robot.record();
+  const auto log = driver.recent_cycles(settings.cycle_log_size);
+  std::vector<double> round_trips;
+  round_trips.reserve(record.size());
+  const auto tolerance_ns = std::int64_t{config.on_time_tolerance_us} * 1000;
+  for (const auto& r : record) {
+    if (r.reply_ns >= 0) round_trips.push_back(static_cast<double>(r.reply_ns) / 1e3);
+    if (!r.reply_in_time && r.send_lateness_ns <= tolerance_ns) row.driver_late.push_back(describe_driver_late(r, log));
+  }
+  if (!round_trips.empty()) {
+    std::sort(round_trips.begin(), round_trips.end());
+    row.round_trip_p999_us = round_trips[std::min(round_trips.size() - 1, round_trips.size() * 999 / 1000)];
+    row.round_trip_max_us = round_trips.back();
+  }
   return row;
+}
+
+std::string setup_text(const Row& r) {
+  std::string s = r.driver.realtime_scheduling ? "FIFO" : "normal";
+  if (r.driver.memory_locked) s += "+mlock";
+  if (r.driver.pinned) s += "+pin";
+  s += " / ";
+  s += r.robot.realtime_scheduling ? "FIFO" : "normal";
+  if (r.robot.pinned) s += "+pin";
+  return s;
+}
+
+double per_10k(std::uint64_t n, std::uint64_t cycles) {
+  return cycles ? 1e4 * static_cast<double>(n) / static_cast<double>(cycles) : 0.0;
+}
+
+void print_table(const std::vector<Row>& rows) {
+  std::printf("\n| run | driver / robot thread | cycles | late | late per 10k | robot telegram left late (robot's share) | "
+              "robot on time (driver's share) | driver's share per 10k | RSITimeouts | reply p50 us | p99 us | p99.9 us | "
+              "max us | wake-up p99.9 us | wake-up max us | round trip at robot p99.9 us | max us | robot ticks sent late | "
+              "max send lateness ms | RT-thread page faults |\n");
+  std::printf("| --- | --- |");
+  for (int i = 0; i < 18; ++i) std::printf(" ---: |");
+  std::printf("\n");
+  for (const auto& r : rows) {
+    const auto& c = r.robot;
+    const auto& l = r.driver.reply_latency;
+    const auto& w = r.driver.wakeup_latency;
+    std::printf("| %s | %s | %llu | %llu | %.2f | %llu | %llu | %.2f | %d | %.0f | %.0f | %.0f | %.0f | %.0f | %.0f | %.0f | %.0f | %llu | "
+                "%.2f | %llu |\n",
+                r.name.c_str(), setup_text(r).c_str(), static_cast<unsigned long long>(c.cycles),
+                static_cast<unsigned long long>(c.late_cycles), per_10k(c.late_cycles, c.cycles),
+                static_cast<unsigned long long>(c.late_robot_late), static_cast<unsigned long long>(c.late_robot_on_time),
+                per_10k(c.late_robot_on_time, c.cycles), c.stop_reason == sim::SimStopReason::rsi_timeout ? 1 : 0, l.p50_us,
+                l.p99_us, l.p999_us, l.max_us, w.p999_us, w.max_us, r.round_trip_p999_us, r.round_trip_max_us,
+                static_cast<unsigned long long>(c.telegrams_sent_late), c.max_send_lateness_us / 1e3,
+                static_cast<unsigned long long>(r.driver.counters.page_faults));
+  }
+}
+
+bool parse(int argc, char** argv, Options& o) {
+  for (int i = 1; i < argc; ++i) {
+    const std::string arg = argv[i];
+    const bool has_value = i + 1 < argc;
+    try {
+      if (arg == "--cycles" && has_value) o.cycles = std::stoull(argv[++i]);
+      else if (arg == "--baseline-cycles" && has_value) o.baseline_cycles = std::stoull(argv[++i]);
+      else if (arg == "--load-processes" && has_value) o.load_processes = std::stoi(argv[++i]);
+      else if (arg == "--driver-cpu" && has_value) o.driver_cpu = std::stoi(argv[++i]);
+      else if (arg == "--robot-cpu" && has_value) o.robot_cpu = std::stoi(argv[++i]);
+      else if (arg == "--spin-us" && has_value) o.spin_us = std::stoi(argv[++i]);
+      else if (arg == "--robot-spin-us" && has_value) o.robot_spin_us = std::stoi(argv[++i]);
+      else if (arg == "--show-late" && has_value) o.show_late = std::stoi(argv[++i]);
+      else if (arg == "--no-realtime") o.realtime = false;
+      else if (arg == "--compare") o.compare = true;
+      else return false;
+    } catch (const std::exception&) {
+      return false;
+    }
+  }
+  return true;
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::uint64_t cycles = 50000, baseline_cycles = 5000;
-  int load_processes = static_cast<int>(std::thread::hardware_concurrency());
-  bool realtime = true;
-  for (int i = 1; i < argc; ++i) {
-    const std::string arg = argv[i];
-    if (arg == "--cycles" && i + 1 < argc) {
-      cycles = std::stoull(argv[++i]);
-    } else if (arg == "--baseline-cycles" && i + 1 < argc) {
-      baseline_cycles = std::stoull(argv[++i]);
-    } else if (arg == "--load-processes" && i + 1 < argc) {
-      load_processes = std::stoi(argv[++i]);
-    } else if (arg == "--no-realtime") {
-      realtime = false;
-    } else {
-      std::fprintf(stderr, "usage: bench_rsi_latency [--cycles N] [--baseline-cycles N] [--load-processes N] [--no-realtime]\n");
-      return 2;
-    }
+  Options options;
+  if (!parse(argc, argv, options)) {
+    std::fprintf(stderr,
+                 "usage: bench_rsi_latency [--cycles N] [--baseline-cycles N] [--load-processes N] [--no-realtime]\n"
+                 "                         [--driver-cpu N] [--robot-cpu N] [--spin-us N] [--robot-spin-us N]\n"
+                 "                         [--compare] [--show-late N]\n");
+    return 2;
+  }
+  const Variant configured{"", options.driver_cpu, options.robot_cpu, options.spin_us, options.robot_spin_us};
+  std::vector<Variant> loaded{configured};
+  if (options.compare) {
+    loaded = {{", nothing pinned, no spin", -1, -1, 0, 0},
+              {", pinned 1 / 0", 1, 0, 0, 0},
+              {", pinned 1 / 0, driver spins 200 us", 1, 0, 200, 0},
+              {", pinned 1 / 0, both spin (driver 200, robot 300 us)", 1, 0, 200, 300}};
   }
   std::vector<Row> rows;
-  rows.push_back(run("baseline (no extra load)", baseline_cycles, realtime));
-  const auto load = start_load(load_processes);
-  rows.push_back(run("loaded (" + std::to_string(load.size()) + " busy processes)", cycles, realtime));
+  rows.push_back(run("baseline (no extra load)", options.baseline_cycles, options, configured));
+  const auto load = start_load(options.load_processes);
+  for (const auto& v : loaded) {
+    rows.push_back(run("loaded (" + std::to_string(load.size()) + " busy processes)" + v.name, options.cycles, options, v));
+  }
   stop_load(load);
 
-  // Robot-side columns tell whether the machine stalled the simulated controller itself: a
-  // SCHED_FIFO thread that wakes > 0.5 ms late (interval warnings) or misses a tick (overruns).
-  std::printf("\n| run | RT | cycles | late replies | late per 10k | RSITimeouts | stale skipped | p50 us | p99 us | p99.9 us | max us | robot intervals off 4+-0.5 ms | max interval ms | robot tick overruns |\n");
-  std::printf("| --- | --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |\n");
+  print_table(rows);
   for (const auto& r : rows) {
-    std::printf("| %s | %s | %llu | %llu | %.2f | %llu | %llu | %.0f | %.0f | %.0f | %.0f | %llu | %.2f | %llu |\n", r.name.c_str(),
-                r.realtime ? "FIFO" : "no", static_cast<unsigned long long>(r.cycles),
-                static_cast<unsigned long long>(r.late),
-                r.cycles ? 1e4 * static_cast<double>(r.late) / static_cast<double>(r.cycles) : 0.0,
-                static_cast<unsigned long long>(r.timeouts), static_cast<unsigned long long>(r.stale),
-                r.latency.p50_us, r.latency.p99_us, r.latency.p999_us, r.latency.max_us,
-                static_cast<unsigned long long>(r.interval_warnings), r.interval_max_ms,
-                static_cast<unsigned long long>(r.tick_overruns));
+    if (r.driver_late.empty()) continue;
+    std::printf("\n%s: %zu late with the robot on time%s\n", r.name.c_str(), r.driver_late.size(),
+                static_cast<int>(r.driver_late.size()) > options.show_late ? " (first ones)" : "");
+    for (std::size_t i = 0; i < r.driver_late.size() && static_cast<int>(i) < options.show_late; ++i) {
+      std::printf("  %s\n", r.driver_late[i].c_str());
+    }
   }
   return 0;
 }

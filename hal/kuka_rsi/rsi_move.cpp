@@ -24,7 +24,11 @@ std::string seconds_text(double s) { return fmt::format("{:g} s", s); }
 // has published a streamer for that session, sends its correction every cycle.
 class StreamingHandler : public RsiCycleHandler {
  public:
+  StreamingHandler(int cycle_ms, bool absolute) : cycle_ms_(static_cast<std::uint64_t>(cycle_ms)), absolute_(absolute) {}
+
   void on_cycle(const RsiCycle& cycle, RsiCommand& command) noexcept override {
+    const bool reply_missed = previous_reply_missed(cycle);
+    answered_ipoc_ = cycle.telegram.ipoc;
     if (cycle.cycle_in_session == 0) {
       for (std::size_t k = 0; k < 6; ++k) start_[k].store(cycle.telegram.actual_pose[k], std::memory_order_relaxed);
       start_session_.store(cycle.session, std::memory_order_release);
@@ -32,6 +36,7 @@ class StreamingHandler : public RsiCycleHandler {
     if (stop_.load(std::memory_order_relaxed)) command.stop = true;
     CorrectionStreamer* streamer = streamer_.load(std::memory_order_acquire);
     if (!streamer || cycle.session != streamer_session_.load(std::memory_order_relaxed)) return;
+    if (reply_missed) return;  // `command` still holds the correction the robot missed: resend it
     command.cart_correction = six_of(streamer->next_cycle());
     if (streamer->state() == StreamerState::kFault) command.fault = "the correction streamer refused a cycle (limit)";
   }
@@ -49,6 +54,19 @@ class StreamingHandler : public RsiCycleHandler {
   void request_stop() { stop_.store(true); }
 
  private:
+  // Delay > 0 on the telegram right after one we answered: that reply missed its cycle and the
+  // robot (#ABSOLUTE, HOLDON=1) still holds the correction before it. The next trajectory
+  // sample would then be a double step; resending the missed one keeps every step within the
+  // limits and only delays the move. A telegram that never reached us needs nothing: we did not
+  // advance for it.
+  bool previous_reply_missed(const RsiCycle& cycle) const {
+    return absolute_ && cycle.cycle_in_session > 0 && cycle.telegram.has_delay && cycle.telegram.delay > 0 &&
+           cycle.telegram.ipoc == answered_ipoc_ + cycle_ms_;
+  }
+
+  std::uint64_t cycle_ms_;
+  bool absolute_;
+  std::uint64_t answered_ipoc_ = 0;  // RSI thread only
   std::array<std::atomic<double>, 6> start_{};
   std::atomic<std::uint64_t> start_session_{0};
   std::atomic<CorrectionStreamer*> streamer_{nullptr};
@@ -91,7 +109,7 @@ RsiMoveResult run_rsi_move(const RsiMoveRequest& request, const std::function<vo
   limits.cycle_s = request.driver.cycle_ms / 1000.0;
 
   RsiDriver driver;
-  StreamingHandler handler;
+  StreamingHandler handler(request.driver.cycle_ms, robot.absolute_corrections);
   std::unique_ptr<CorrectionStreamer> streamer;  // outlives the RSI thread (deactivate below)
   driver.configure(request.driver);
   if (on_listening) on_listening(driver.bound_port());

@@ -27,10 +27,34 @@ timespec to_timespec(std::int64_t ns) {
   return timespec{static_cast<time_t>(ns / 1'000'000'000), static_cast<long>(ns % 1'000'000'000)};
 }
 
-std::int64_t monotonic_ns() {
+std::int64_t clock_ns(clockid_t clock) {
   timespec ts{};
-  clock_gettime(CLOCK_MONOTONIC, &ts);
+  clock_gettime(clock, &ts);
   return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
+}
+
+std::int64_t monotonic_ns() { return clock_ns(CLOCK_MONOTONIC); }
+
+// Reads one datagram; `arrival` is its kernel receipt on CLOCK_MONOTONIC, or -1 when unstamped.
+ssize_t receive_stamped(int fd, std::vector<char>& buffer, std::int64_t& arrival) {
+  iovec iov{buffer.data(), buffer.size()};
+  alignas(cmsghdr) char control[CMSG_SPACE(sizeof(timespec))];
+  msghdr message{};
+  message.msg_iov = &iov;
+  message.msg_iovlen = 1;
+  message.msg_control = control;
+  message.msg_controllen = sizeof(control);
+  const ssize_t n = recvmsg(fd, &message, MSG_DONTWAIT);
+  arrival = -1;
+  if (n < 0) return n;
+  for (cmsghdr* c = CMSG_FIRSTHDR(&message); c != nullptr; c = CMSG_NXTHDR(&message, c)) {
+    if (c->cmsg_level != SOL_SOCKET || c->cmsg_type != SCM_TIMESTAMPNS) continue;
+    timespec stamp{};
+    std::memcpy(&stamp, CMSG_DATA(c), sizeof(stamp));
+    const std::int64_t age = clock_ns(CLOCK_REALTIME) - (static_cast<std::int64_t>(stamp.tv_sec) * 1'000'000'000 + stamp.tv_nsec);
+    if (age >= 0 && age < 1'000'000'000) arrival = monotonic_ns() - age;
+  }
+  return n;
 }
 
 void sleep_until(std::int64_t t_ns) {
@@ -78,6 +102,7 @@ struct SimRobot::Impl {
   int fd = -1;
   sockaddr_in sensor{};
   std::uint16_t own_port = 0;
+  bool kernel_timestamps = false;
   std::thread thread;
   std::atomic<bool> running{false};
 
@@ -108,6 +133,8 @@ struct SimRobot::Impl {
     socklen_t length = sizeof(own);
     getsockname(fd, reinterpret_cast<sockaddr*>(&own), &length);
     own_port = ntohs(own.sin_port);
+    const int stamp = 1;
+    kernel_timestamps = setsockopt(fd, SOL_SOCKET, SO_TIMESTAMPNS, &stamp, sizeof(stamp)) == 0;
   }
 
   bool take_fault(SimFault fault) {
@@ -128,12 +155,30 @@ struct SimRobot::Impl {
     running.store(false);
   }
 
-  void loop(std::uint64_t first_ipoc) {
+  // Best effort: the outcome is reported in the counters, the bench prints it.
+  void setup_thread() {
+    bool pinned = false, realtime = false;
+    if (config.cpu >= 0) {
+      cpu_set_t set;
+      CPU_ZERO(&set);
+      CPU_SET(config.cpu, &set);
+      pinned = pthread_setaffinity_np(pthread_self(), sizeof(set), &set) == 0;
+    }
     if (config.realtime) {
       sched_param param{};
       param.sched_priority = config.realtime_priority;
-      pthread_setschedparam(pthread_self(), SCHED_FIFO, &param);  // best effort
+      int policy = 0;
+      realtime = pthread_setschedparam(pthread_self(), SCHED_FIFO, &param) == 0 &&
+                 pthread_getschedparam(pthread_self(), &policy, &param) == 0 && policy == SCHED_FIFO;
     }
+    std::lock_guard lock(mutex);
+    counters.pinned = pinned;
+    counters.realtime_scheduling = realtime;
+    counters.kernel_timestamps = kernel_timestamps;
+  }
+
+  void loop(std::uint64_t first_ipoc) {
+    setup_thread();
     const std::int64_t cycle_ns = config.cycle_ms * kNsPerMs;
     Eigen::Isometry3d start;
     {
@@ -154,8 +199,11 @@ struct SimRobot::Impl {
     std::array<std::uint64_t, 16> answered{};  // recent IPOCs that got a reply, to spot repeats
     std::size_t answered_next = 0;
 
+    const std::int64_t spin_ns = std::int64_t{config.spin_us} * 1000;
     for (std::uint64_t tick = 0; running.load(); ++tick) {
-      sleep_until(deadline);
+      sleep_until(deadline - spin_ns);
+      while (monotonic_ns() < deadline) {
+      }
       if (monotonic_ns() > deadline + cycle_ns) {
         std::lock_guard lock(mutex);
         ++counters.tick_overruns;
@@ -196,13 +244,18 @@ struct SimRobot::Impl {
         rob.ipoc = ipoc;
         size = rsi::write_rob(out, rob, config.names, rsi::RobFormat{});
       }
+      // Measured before an injected delay: that one stands for the network, not for our clock.
+      const std::int64_t send_lateness = monotonic_ns() - deadline;
+      const bool robot_late = send_lateness > std::int64_t{config.on_time_tolerance_us} * 1000;
       if (delay_telegram) sleep_until(monotonic_ns() + std::int64_t{delay_now_us} * 1000);
       if (garbage) {
         const auto& junk = kGarbage[tick % kGarbage.size()];
         send(junk);
       }
+      std::int64_t t_sent = monotonic_ns();
       if (!drop_telegram) {
         send({out.data(), size});
+        t_sent = monotonic_ns();
         if (duplicate) send({out.data(), size});
         if (reorder && previous_size > 0) send({previous.data(), previous_size});
       }
@@ -211,13 +264,15 @@ struct SimRobot::Impl {
 
       // Collect replies until the next tick; only one with this cycle's IPOC counts.
       bool in_time = false;
+      std::int64_t reply_ns = -1;
       std::uint64_t stale = 0, bad = 0, repeated = 0;
       SimStopReason stop_reason = SimStopReason::none;
-      // A reply counts if it arrived before the next tick: whatever is in the socket at the
-      // deadline did, even if this thread itself woke up late.
+      // A reply counts if the kernel received it before the next tick, even when this thread
+      // reads it later (without stamps: whatever is in the socket at the deadline).
       const auto drain_replies = [&] {
         while (true) {
-          const ssize_t n = recv(fd, in.data(), in.size(), MSG_DONTWAIT);
+          std::int64_t arrival = -1;
+          const ssize_t n = receive_stamped(fd, in, arrival);
           if (n < 0) break;
           if (drop_reply || empty) continue;
           const auto result = rsi::parse_sen({in.data(), static_cast<std::size_t>(n)}, config.names, reply);
@@ -230,7 +285,7 @@ struct SimRobot::Impl {
           } else {
             answered[answered_next++ % answered.size()] = reply.ipoc;
           }
-          if (reply.ipoc != ipoc || in_time) {
+          if (reply.ipoc != ipoc || in_time || arrival >= next_deadline) {
             ++stale;
             continue;
           }
@@ -239,6 +294,7 @@ struct SimRobot::Impl {
             continue;
           }
           in_time = true;
+          if (arrival >= 0) reply_ns = arrival - t_sent;
           rsi::Six next = correction;
           for (std::size_t k = 0; k < 6; ++k) {
             const double value = reply.has_cart_correction ? reply.cart_correction[k] : 0.0;
@@ -301,7 +357,12 @@ struct SimRobot::Impl {
         std::lock_guard lock(mutex);
         if (!empty) {
           ++counters.cycles;
-          if (in_time) ++counters.good_replies; else ++counters.late_cycles;
+          if (in_time) {
+            ++counters.good_replies;
+          } else {
+            ++counters.late_cycles;
+            ++(robot_late ? counters.late_robot_late : counters.late_robot_on_time);
+          }
         }
         ++counters.telegrams_sent;
         counters.stale_replies += stale;
@@ -309,9 +370,11 @@ struct SimRobot::Impl {
         counters.repeated_replies += repeated;
         counters.delay = delay;
         counters.max_delay = std::max(counters.max_delay, delay);
+        if (!empty && robot_late) ++counters.telegrams_sent_late;
+        counters.max_send_lateness_us = std::max(counters.max_send_lateness_us, static_cast<double>(send_lateness) / 1e3);
         tcp = actual;
         if (!empty && record.size() < record.capacity()) {
-          record.push_back({ipoc, in_time, delay, correction, to_six(setpoint), to_six(actual)});
+          record.push_back({ipoc, in_time, delay, correction, to_six(setpoint), to_six(actual), send_lateness, reply_ns});
         }
       }
       if (stop_reason != SimStopReason::none) {
@@ -326,6 +389,9 @@ struct SimRobot::Impl {
 
 SimRobot::SimRobot(SimRobotConfig config) : impl_(std::make_unique<Impl>()) {
   if (config.cycle_ms <= 0 || config.timeout_cycles <= 0) throw ConfigError("sim robot: cycle and timeout must be > 0");
+  if (config.spin_us < 0 || config.spin_us * 2 >= config.cycle_ms * 1000) {
+    throw ConfigError("sim robot: spin_us must be >= 0 and below half the cycle");
+  }
   impl_->config = std::move(config);
   impl_->tcp = to_isometry(impl_->config.start_pose);
   impl_->open_socket();

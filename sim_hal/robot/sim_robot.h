@@ -35,6 +35,13 @@ struct SimRobotConfig {
   std::size_t record_capacity = 100000;  // cycles kept in the record (preallocated)
   bool realtime = false;  // try SCHED_FIFO for the robot thread
   int realtime_priority = 70;
+  int cpu = -1;           // pin the robot thread to this CPU; -1: no pinning
+  // > 0: wake this long before each tick and spin to it, so that the simulated clock keeps
+  // time like the real controller's even where waking a thread takes long (idle vCPUs).
+  int spin_us = 0;
+  // A telegram leaving later than this after its tick is the simulated controller's own
+  // lateness (a real controller's clock is hard real time): a late reply to it is not the sensor's.
+  int on_time_tolerance_us = 500;
   rsi::RsiTelegramNames names;
 };
 
@@ -66,6 +73,15 @@ struct SimRobotCounters {
   std::uint64_t clamped_cycles = 0;
   std::uint64_t sessions = 0;
   std::uint64_t tick_overruns = 0; // robot thread woke after its next deadline
+  // Late cycles split by whose clock slipped. Replies are judged by the kernel's receipt stamp
+  // (SO_TIMESTAMPNS), so a reply that arrived after the tick is late even if read before it.
+  std::uint64_t late_robot_late = 0;     // the telegram left > on_time_tolerance_us after its tick
+  std::uint64_t late_robot_on_time = 0;  // the telegram left on time and still no reply in time
+  std::uint64_t telegrams_sent_late = 0; // ticks whose telegram left > on_time_tolerance_us late
+  double max_send_lateness_us = 0;
+  bool realtime_scheduling = false;      // SCHED_FIFO verified with pthread_getschedparam
+  bool pinned = false;
+  bool kernel_timestamps = false;
   SimStopReason stop_reason = SimStopReason::none;
   bool running = false;
 };
@@ -78,6 +94,8 @@ struct SimCycleRecord {
   rsi::Six correction{};  // the correction in force after this cycle (absolute offset)
   rsi::Six setpoint{};    // start pose + correction
   rsi::Six actual{};      // TCP
+  std::int64_t send_lateness_ns = 0;  // the telegram left this long after its tick
+  std::int64_t reply_ns = -1;         // its reply's kernel receipt - the telegram's send; -1: none
 };
 
 class SimRobot {

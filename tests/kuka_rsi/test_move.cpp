@@ -139,3 +139,47 @@ TEST_CASE("a robot that stops mid-move ends it with the cause") {
   }
   estop.join();
 }
+
+TEST_CASE("late and lost cycles during a move delay it but never make the correction jump") {
+  auto request = request_for({60, 0, 0, 0, 0, 0});
+  request.stop_cycles = 5;
+  std::unique_ptr<SimRobot> robot;
+  std::thread faults;
+  std::atomic<int> injected{0};
+  RsiMoveResult result;
+  result = run_rsi_move(request, [&](std::uint16_t port) {
+    robot = std::make_unique<SimRobot>(robot_config(port));
+    robot->start();
+    // While the TCP is at speed: replies lost on the way back (the robot holds the last
+    // correction and reports Delay), telegrams lost on the way in, telegrams past their cycle.
+    faults = std::thread([&] {
+      wait_cycles(*robot, 80);
+      for (int i = 0; i < 4 && robot->running(); ++i) {
+        robot->inject(SimFault::drop_reply, 1 + i % 2);
+        wait_cycles(*robot, 15);
+        robot->inject(SimFault::drop_telegram, 1);
+        wait_cycles(*robot, 15);
+        robot->inject(SimFault::delay_telegram, 1, 5000);
+        wait_cycles(*robot, 15);
+        injected += 3;
+      }
+    });
+  });
+  faults.join();
+  REQUIRE(robot);
+  REQUIRE(injected.load() == 12);
+  CHECK(result.final_error_mm <= 0.05);
+  const auto record = robot->record();
+  std::size_t late = 0;
+  double max_step_mm = 0;
+  for (std::size_t i = 1; i < record.size(); ++i) {  // every cycle, late ones included
+    late += record[i].reply_in_time ? 0 : 1;
+    const auto& a = record[i - 1].correction;
+    const auto& b = record[i].correction;
+    max_step_mm = std::max(max_step_mm, Eigen::Vector3d(b[0] - a[0], b[1] - a[1], b[2] - a[2]).norm());
+  }
+  CHECK(late >= 12);
+  // One cycle's worth at 100 mm/s (+ the 4-decimal quantum), as in the fault-free move.
+  CHECK(max_step_mm <= 100 * 0.004 + 2e-4);
+  CHECK(max_step_mm >= 0.3);  // it was at speed when the faults hit
+}
