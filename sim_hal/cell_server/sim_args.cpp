@@ -10,6 +10,7 @@ template <typename T>
 T whole(const std::string& text, const std::string& flag, T lo, T hi) {
   T value{};
   const auto [ptr, ec] = std::from_chars(text.data(), text.data() + text.size(), value);
+  if (ec == std::errc::result_out_of_range) throw SimUsageError(flag + ": " + text + " is out of range");
   if (ec != std::errc() || ptr != text.data() + text.size() || text.empty()) {
     throw SimUsageError(flag + ": '" + text + "' is not a whole number");
   }

@@ -1,0 +1,3 @@
+pelletcell_test(NAME test_cell_server_unit LABEL unit
+  SOURCES test_fault_script.cpp test_sim_args.cpp test_cell_stepper.cpp
+  LIBS sim_cell_server core_config nlohmann_json::nlohmann_json)
