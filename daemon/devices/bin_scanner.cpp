@@ -1,0 +1,69 @@
+#include "daemon/devices/bin_scanner.h"
+
+#include <spdlog/spdlog.h>
+
+#include <chrono>
+#include <thread>
+
+#include "core/common/error.h"
+
+namespace pelletcell::devices {
+namespace {
+
+std::int64_t monotonic_ns() {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+// Poses a little beyond the sweep so that profiles at its very edges still find two neighbours.
+constexpr std::int64_t kPoseMarginNs = 50'000'000;
+
+}  // namespace
+
+BinScanner::BinScanner(const CellConfig& config, const BinScanSettings& settings, RsiMotion& motion,
+                       scanner::ProfileSource& source)
+    : config_(config), settings_(settings), options_(assembly_options_from_config(config)), motion_(motion), source_(source) {
+  options_.time_offset_ns += settings.time_offset_ns;
+}
+
+RawScan BinScanner::record(int pass) {
+  RawScan raw;
+  raw.sweep = plan_bin_sweep(config_, pass, motion_.limits());
+  const double approach = settings_.approach_speed_mm_s > 0 ? settings_.approach_speed_mm_s : config_.robot.max_speed_mm_s;
+  motion_.move_linear(raw.sweep.trajectory.start_pose(), approach);
+
+  (void)source_.take_profiles();  // whatever an earlier, failed scan left behind
+  source_.start_acquisition();
+  struct StopAcquisition {
+    scanner::ProfileSource& source;
+    ~StopAcquisition() { source.stop_acquisition(); }
+  } stop_on_exit{source_};
+  if (!scanner::wait_for_state(source_, scanner::ScannerState::acquiring, settings_.acquire_wait_ms)) {
+    const scanner::ScannerStatus status = source_.status();
+    throw DeviceError(fmt::format("scanner not acquiring within {:g} ms: {}{}{}", settings_.acquire_wait_ms,
+                                  scanner::to_string(status.state), status.last_error.empty() ? "" : ": ",
+                                  status.last_error));
+  }
+  raw.sweep_begin_ns = monotonic_ns();
+  motion_.run(raw.sweep.trajectory);
+  raw.sweep_end_ns = monotonic_ns();
+  std::this_thread::sleep_for(std::chrono::duration<double, std::milli>(settings_.tail_ms));
+  source_.stop_acquisition();
+  raw.profiles = source_.take_profiles();
+  raw.flange_poses = motion_.pose_history().window(raw.sweep_begin_ns - kPoseMarginNs, raw.sweep_end_ns + kPoseMarginNs);
+  if (raw.profiles.empty()) {
+    const scanner::ScannerStatus status = source_.status();
+    throw DeviceError(fmt::format("the scan got no profiles (scanner {}{}{})", scanner::to_string(status.state),
+                                  status.last_error.empty() ? "" : ": ", status.last_error));
+  }
+  ++scans_;
+  spdlog::info("scan pass {} ({}): {} profiles, {} flange poses over {:.2f} s", pass, raw.sweep.variant,
+               raw.profiles.size(), raw.flange_poses.size(), (raw.sweep_end_ns - raw.sweep_begin_ns) * 1e-9);
+  return raw;
+}
+
+cell::ScanData BinScanner::assemble(const RawScan& raw) const {
+  ScanResult result = assemble_scan(raw.profiles, raw.flange_poses, options_);
+  return cell::ScanData{std::move(result.cloud), std::move(result.report)};
+}
+
+}  // namespace pelletcell::devices

@@ -1,0 +1,18 @@
+# tests/devices: the daemon's real devices against the simulated devices over real sockets.
+pelletcell_test(NAME test_bin_sweep LABEL unit
+  SOURCES test_bin_sweep.cpp
+  LIBS core_bin_sweep core_config)
+if(TARGET daemon_devices)
+  pelletcell_test(NAME test_devices_rsi LABEL integration TIMEOUT 300
+    SOURCES test_rsi_motion.cpp
+    LIBS daemon_devices sim_robot core_config)
+  # Own executable: it replaces the global operator new/delete.
+  pelletcell_test(NAME test_devices_no_allocation LABEL integration TIMEOUT 120
+    SOURCES test_no_allocation.cpp
+    LIBS daemon_devices sim_robot core_config)
+  if(TARGET sim_scanner_stream AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/test_cell_devices.cpp)
+    pelletcell_test(NAME test_devices_cell LABEL integration TIMEOUT 300
+      SOURCES test_cell_devices.cpp
+      LIBS daemon_devices sim_robot sim_modbus sim_scanner sim_scanner_stream sim_world core_config)
+  endif()
+endif()
