@@ -3,6 +3,7 @@
 // RSITimeout, and the controller-side checks (SENTYPE, Stop, step limit, HOLDON).
 #include <catch2/catch.hpp>
 
+#include "core/common/error.h"
 #include "core/geometry/interpolation.h"
 #include "tests/kuka_rsi/rsi_test_support.h"
 
@@ -11,7 +12,7 @@ using namespace rsi_test;
 namespace {
 
 struct Link {
-  explicit Link(RsiDriverSettings settings = driver_settings(), BlendHandler* handler = nullptr,
+  explicit Link(RsiDriverSettings settings = driver_settings(), RsiCycleHandler* handler = nullptr,
                 std::function<void(SimRobotConfig&)> tweak = {}) {
     driver.configure(settings);
     auto config = robot_config(driver.bound_port());
@@ -262,4 +263,82 @@ TEST_CASE("the pose history gives a time window for interpolation, oldest first"
   const auto pose = pose_at(window, (t0 + t1) / 2, 100'000'000);
   REQUIRE(pose);
   CHECK(pose->translation().z() == Approx(500.0).margin(1e-6));  // the sim's start pose
+}
+
+namespace {
+// Busy for `busy_ms` on every `every`-th cycle, as a stalled RSI thread would be.
+class StallingHandler : public RsiCycleHandler {
+ public:
+  StallingHandler(int every, int busy_ms) : every_(every), busy_ns_(std::int64_t{busy_ms} * 1'000'000) {}
+  void on_cycle(const RsiCycle& cycle, RsiCommand&) noexcept override {
+    if (cycle.cycle_in_session == 0 || cycle.cycle_in_session % static_cast<std::uint64_t>(every_) != 0) return;
+    const auto until = std::chrono::steady_clock::now() + std::chrono::nanoseconds(busy_ns_);
+    while (std::chrono::steady_clock::now() < until) {
+    }
+  }
+
+ private:
+  int every_;
+  std::int64_t busy_ns_;
+};
+}  // namespace
+
+TEST_CASE("a telegram that waited in the socket keeps the kernel's receipt time") {
+  StallingHandler handler(20, 6);  // 6 ms busy: the next telegram (due 4 ms later) waits ~2 ms
+  Link link(driver_settings(), &handler);
+  link.robot->start();
+  REQUIRE(wait_cycles(*link.robot, 130));
+  const auto status = link.driver.status();
+  REQUIRE(status.kernel_timestamps);
+  CHECK(status.wakeup_latency.count >= status.counters.replies);
+  // After each stall the next telegram was read ~2 ms after it arrived; its stamp says when it
+  // arrived (about one cycle after the stalled one), not when it was read (about 6 ms after).
+  // The VM may delay single telegrams, so one clear case out of the six stalls is required.
+  const auto log = link.driver.recent_cycles(200);
+  int waited = 0, stamped_on_arrival = 0;
+  for (std::size_t i = 1; i < log.size(); ++i) {
+    if (log[i].ipoc != log[i - 1].ipoc + 4 || log[i].wakeup_ns < 1'000'000) continue;
+    ++waited;
+    const double gap_ms = static_cast<double>(log[i].t_rx_ns - log[i - 1].t_rx_ns) / 1e6;
+    if (gap_ms < 5.0) ++stamped_on_arrival;
+  }
+  CHECK(waited >= 1);
+  CHECK(stamped_on_arrival >= 1);
+}
+
+TEST_CASE("with spin_us the RSI thread is already polling when most telegrams arrive") {
+  auto settings = driver_settings();
+  settings.spin_us = 300;
+  Link link(settings);
+  link.robot->start();
+  REQUIRE(wait_cycles(*link.robot, 200));
+  const auto c = link.driver.status().counters;
+  CHECK(c.spin_hits >= 50);
+  CHECK(c.spin_hits + c.spin_misses <= c.replies + c.stale_skipped + 2);
+  CHECK(link.robot->counters().good_replies >= 150);
+  CHECK(link.robot->counters().repeated_replies == 0);
+}
+
+TEST_CASE("spin_us must leave the thread asleep for most of the cycle") {
+  RsiDriver driver;
+  auto settings = driver_settings();
+  settings.spin_us = 2000;
+  CHECK_THROWS_AS(driver.configure(settings), ConfigError);
+  settings.spin_us = -1;
+  CHECK_THROWS_AS(driver.configure(settings), ConfigError);
+}
+
+TEST_CASE("the simulated controller attributes every late cycle to its own clock or to the sensor") {
+  Link link;
+  link.robot->start();
+  REQUIRE(wait_cycles(*link.robot, 20));
+  link.robot->inject(SimFault::drop_reply, 5);  // the robot sent on time: lates on the sensor side
+  REQUIRE(wait_cycles(*link.robot, 30));
+  const auto c = link.robot->counters();
+  CHECK(c.kernel_timestamps);
+  CHECK(c.late_cycles >= 5);
+  CHECK(c.late_robot_on_time >= 3);  // unless the VM stalled the robot at most of those ticks
+  CHECK(c.late_robot_late + c.late_robot_on_time == c.late_cycles);
+  // SCHED_FIFO verified by the robot thread; granted to both or to neither (same process).
+  CHECK(c.realtime_scheduling == link.driver.status().realtime_scheduling);
 }

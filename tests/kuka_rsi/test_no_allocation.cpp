@@ -60,18 +60,24 @@ TEST_CASE("the counter sees allocations on a marked thread") {
 }
 
 TEST_CASE("the RSI cycle allocates nothing in steady state, faults included") {
+  const int spin_us = GENERATE(0, 300);  // blocking in poll(), and the spin before the due telegram
+  CAPTURE(spin_us);
   MarkingHandler handler;
   RsiDriver driver;
-  driver.configure(driver_settings());
+  auto settings = driver_settings();
+  settings.spin_us = spin_us;
+  driver.configure(settings);
   SimRobot robot(robot_config(driver.bound_port()));
   driver.activate(&handler);
   robot.start();
-  REQUIRE(wait_cycles(robot, 100));
-  REQUIRE(handler.cycles.load() > 50);
+  // Past the first page-fault sample (taken every 256 replies), so the window below compares two.
+  REQUIRE(wait_cycles(robot, 300));
+  REQUIRE(handler.cycles.load() > 256);
 
   g_rsi_thread_allocations = 0;
   g_counting = true;
-  const auto replies_before = driver.status().counters.replies;
+  const auto before = driver.status();
+  const auto replies_before = before.counters.replies;
   robot.inject(SimFault::garbage, 20);
   robot.inject(SimFault::duplicate, 20);
   robot.inject(SimFault::reorder, 20);
@@ -83,6 +89,8 @@ TEST_CASE("the RSI cycle allocates nothing in steady state, faults included") {
   CHECK(status.counters.replies - replies_before >= 350);
   CHECK(status.counters.garbage >= 20);
   CHECK(g_rsi_thread_allocations.load() == 0);
+  // With every page locked (mlockall, when permitted) the steady state does not fault either.
+  if (status.memory_locked) CHECK(status.counters.page_faults == before.counters.page_faults);
   robot.stop();
   driver.deactivate();
 }
