@@ -1,6 +1,7 @@
 // Journal records and inventory snapshots as JSON, and the replay that derives the inventory.
 #include "core/cell/journal.h"
 
+#include <algorithm>
 #include <cmath>
 #include <nlohmann/json.hpp>
 
@@ -240,6 +241,41 @@ InventorySnapshot parse_inventory_snapshot(std::string_view text) {
     if (fill < 0) throw FileFormatError("inventory snapshot: negative tube fill");
   }
   return s;
+}
+
+ParsedJournal parse_journal_text(std::string_view text) {
+  ParsedJournal out;
+  std::size_t line_start = 0;
+  int line_number = 0;
+  while (line_start < text.size()) {
+    ++line_number;
+    const std::size_t end = text.find('\n', line_start);
+    const std::string_view line = text.substr(line_start, end == std::string_view::npos ? text.npos : end - line_start);
+    if (end == std::string_view::npos) {
+      // A write cut short by a crash leaves a prefix of a record: the start of `{"seq":`.
+      constexpr std::string_view kStart = R"({"seq":)";
+      if (line.substr(0, kStart.size()) != kStart.substr(0, std::min(kStart.size(), line.size()))) {
+        throw FileFormatError("journal line " + std::to_string(line_number) + ": not a record (no newline, not a torn record)");
+      }
+      out.torn_tail = true;
+      break;
+    }
+    if (!line.empty()) {
+      try {
+        out.records.push_back(parse_journal_line(line));
+      } catch (const FileFormatError& e) {
+        throw FileFormatError("journal line " + std::to_string(line_number) + ": " + e.what());
+      }
+      if (out.records.size() > 1 && out.records.back().seq <= out.records[out.records.size() - 2].seq) {
+        throw FileFormatError("journal line " + std::to_string(line_number) + ": seq " +
+                              std::to_string(out.records.back().seq) + " does not follow " +
+                              std::to_string(out.records[out.records.size() - 2].seq));
+      }
+    }
+    line_start = end + 1;
+    out.valid_bytes = line_start;
+  }
+  return out;
 }
 
 void MemoryJournalStore::append(const JournalRecord& record) {

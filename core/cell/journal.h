@@ -52,6 +52,16 @@ std::string to_json_line(const JournalRecord& record);
 // Throws FileFormatError for anything that is not a complete, valid record (names the problem).
 JournalRecord parse_journal_line(std::string_view line);
 
+// A whole journal text (one record per line). A last line without its newline is a write torn
+// by a crash: it is not a record (torn_tail, valid_bytes ends before it) if it looks like the
+// start of one; anything else that does not parse throws FileFormatError naming the line.
+struct ParsedJournal {
+  std::vector<JournalRecord> records;
+  std::size_t valid_bytes = 0;  // through the last complete line
+  bool torn_tail = false;
+};
+ParsedJournal parse_journal_text(std::string_view text);
+
 struct CellCounters {
   int scans = 0, picks_attempted = 0, picks_ok = 0, failed_picks = 0, inserted = 0, dropped = 0;
   double compute_ms_total = 0;

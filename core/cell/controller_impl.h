@@ -1,0 +1,99 @@
+#pragma once
+// The controller's inside, shared by cell_controller.cpp (commands, states, events, journal
+// bookkeeping, the run loop) and pick_sequence.cpp (scan, pick, transfer, insert, resolving the
+// journal's open step). Not included outside core/cell.
+#include <condition_variable>
+#include <nlohmann/json.hpp>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "core/cell/cell_controller.h"
+#include "core/cell/cell_geometry.h"
+#include "core/cell/open_step.h"
+
+namespace pelletcell::cell {
+
+// Thrown from a step boundary when the operator asked to stop / shut down (never leaves run()).
+struct StopRequested {};
+struct ShutdownRequested {};
+
+enum class Activity { none, cycle, home, scan_once, reset, go_idle };
+
+// A scan's result as the pick sequence uses it.
+struct PlannedScan {
+  int index = 0;
+  std::vector<Detection> detections;
+  PickPlan plan;
+  int points_above_floor = 0;
+};
+
+struct CellController::Impl {
+  Impl(const CellConfig& config, CellDevices& devices, JournalStore& store, CellObserver& observer);
+
+  // --- cell_controller.cpp: commands, states, events, journal ---
+  std::string command(std::string_view name);
+  void run();
+  Activity wait_for_activity();
+  void perform(Activity activity);
+  void recover_inventory();
+  void set_state(CellState to, const std::string& cause);
+  void emit(const std::string& kind, nlohmann::json fields);
+  void journal(JournalRecord record);
+  void checkpoint();  // a step boundary: pause, stop, shutdown take effect here
+  void enter_fault(const std::string& cause);
+  void stop_safely(const std::string& cause);
+  CellState state() const;
+  std::optional<int> tube_with_room() const;
+
+  // --- pick_sequence.cpp ---
+  void run_cycle();
+  void home();
+  void resolve_open_step();
+  PlannedScan scan_and_plan(int pass);
+  bool bin_looks_empty(const PlannedScan& scan) const;
+  // The part on the cup after the lift, or nothing (every attempt failed, or it dropped).
+  std::optional<HeldPart> pick(const PlannedScan& scan, int detection);
+  enum class InsertOutcome { inserted, dropped, no_tube };
+  InsertOutcome insert_held(const HeldPart& part, int pellet);
+  void release_over(int tube, int pellet);
+  void retreat_along(const JournalRecord& pick_begin);
+  void apply_tube_marks();
+  void keep_vacuum_only_if_holding() noexcept;
+  void move(const Eigen::Isometry3d& T_base_tcp, double speed_mm_s);
+  void up_to_transfer_height();
+  bool part_still_held();
+  double transfer_speed() const;
+  int inventory_scans() const;
+  int tube_fill(int tube) const;
+  void record_drop(int pellet, const std::string& where);
+
+  const CellConfig config;
+  CellDevices& devices;
+  JournalStore& store;
+  CellObserver& observer;
+  std::unique_ptr<Detector> detector;
+  DetectionParams detection_params;
+  PickParams pick_params;
+
+  // Shared with the operator thread: everything below mu.
+  mutable std::mutex mu;
+  std::condition_variable wake;
+  CellStatus status;
+  std::optional<Activity> requested;
+  bool stop_requested = false, pause_requested = false, shutdown_requested = false;
+  Activity interrupted_activity = Activity::none;  // what a fault cut short (reset resumes it)
+  InventorySnapshot inventory;
+  struct TubeMarkRequest { int tube; TubeMark mark; bool emptied; };
+  std::vector<TubeMarkRequest> tube_mark_requests;
+
+  // Controller thread only.
+  std::uint64_t next_seq = 1;
+  std::uint64_t next_event_seq = 1;
+  int current_scan = -1;
+  bool recovered = false;  // the inventory was derived from the store
+};
+
+}  // namespace pelletcell::cell

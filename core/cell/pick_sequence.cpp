@@ -1,0 +1,385 @@
+// The pick sequence: scan and plan, pick each pellet of the batch (retries on shifted points),
+// carry it over the next tube with room, release it upright, rescan; the bin-empty and
+// nothing-pickable decisions; resolving the journal's open step before anything else moves.
+// Every record is written before the robot acts on the step it names.
+#include <algorithm>
+#include <cmath>
+#include <map>
+
+#include "core/cell/controller_impl.h"
+#include "core/common/error.h"
+#include "core/geometry/kuka.h"
+
+namespace pelletcell::cell {
+namespace {
+
+// The bin counts as empty when fewer than this many 1 mm cells inside the walls hold points
+// higher than kAboveFloorMm over the floor: a pellet fills ~150 cells, stray outliers one each.
+constexpr int kEmptyBinMaxCells = 20;
+constexpr double kAboveFloorMm = 2.0;
+constexpr double kWallMarginMm = 2.0;
+constexpr int kCellMinPoints = 3;
+
+constexpr double kReleaseWaitMs = 300;   // the part must leave the cup within this after release
+constexpr double kReleasePollMs = 20;
+constexpr double kOnLineToleranceMm = 2; // "still on the approach line" after a restart
+
+double ms_between(std::int64_t from_ns, std::int64_t to_ns) { return static_cast<double>(to_ns - from_ns) * 1e-6; }
+
+int points_above_floor_cells(const PointCloud& cloud, const BinSpec& bin) {
+  std::map<std::pair<int, int>, int> cells;
+  for (const Eigen::Vector3f& p : cloud.points_base_mm) {
+    if (p.x() < bin.x_min_mm + kWallMarginMm || p.x() > bin.x_max_mm - kWallMarginMm) continue;
+    if (p.y() < bin.y_min_mm + kWallMarginMm || p.y() > bin.y_max_mm - kWallMarginMm) continue;
+    if (p.z() < bin.floor_z_mm + kAboveFloorMm) continue;
+    ++cells[{static_cast<int>(std::floor(p.x())), static_cast<int>(std::floor(p.y()))}];
+  }
+  return static_cast<int>(std::count_if(cells.begin(), cells.end(),
+                                        [](const auto& cell) { return cell.second >= kCellMinPoints; }));
+}
+
+double distance_to_segment(const Eigen::Vector3d& p, const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+  const Eigen::Vector3d ab = b - a;
+  const double t = std::clamp((p - a).dot(ab) / std::max(ab.squaredNorm(), 1e-12), 0.0, 1.0);
+  return (a + t * ab - p).norm();
+}
+
+}  // namespace
+
+void CellController::Impl::run_cycle() {
+  resolve_open_step();
+  int recovery = 0;
+  while (true) {
+    checkpoint();
+    if (!tube_with_room()) {
+      set_state(CellState::tubes_full, "every tube is full or marked: empty or clear one (mark it ok), then start");
+      return;
+    }
+    const PlannedScan scan = scan_and_plan(recovery);
+    if (scan.plan.batch.empty()) {
+      if (scan.detections.empty() && bin_looks_empty(scan)) {
+        set_state(CellState::bin_empty, "no detections and " + std::to_string(scan.points_above_floor) +
+                                            " occupied cells above the floor");
+        return;
+      }
+      if (recovery < config.picking.max_recovery_scans) {
+        ++recovery;
+        continue;
+      }
+      set_state(CellState::nothing_pickable,
+                std::to_string(scan.detections.size()) + " detections, none pickable after " +
+                    std::to_string(recovery) + " recovery scans: scan or start retries, stop ends");
+      return;
+    }
+    recovery = 0;
+    const int limit = config.picking.max_picks_per_scan > 0
+                          ? std::min<int>(config.picking.max_picks_per_scan, static_cast<int>(scan.plan.batch.size()))
+                          : static_cast<int>(scan.plan.batch.size());
+    for (int i = 0; i < limit; ++i) {
+      {
+        std::lock_guard lock(mu);
+        status.batch_left = limit - i;
+      }
+      checkpoint();
+      if (!tube_with_room()) break;  // the loop's head reports tubes_full
+      const int detection = scan.plan.batch[static_cast<std::size_t>(i)];
+      const std::optional<HeldPart> part = pick(scan, detection);
+      if (!part) break;  // failed or dropped: the pile may have moved, rescan
+      const InsertOutcome outcome = insert_held(*part, detection);
+      if (outcome == InsertOutcome::no_tube) return;
+      if (outcome == InsertOutcome::dropped) break;
+    }
+  }
+}
+
+void CellController::Impl::home() {
+  resolve_open_step();
+  set_state(CellState::homing, "operator home");
+  up_to_transfer_height();
+  const Eigen::Isometry3d T_base_tcp = to_isometry(config.robot.home) * to_isometry(config.gripper.T_flange_tcp);
+  move(T_base_tcp, transfer_speed());
+  set_state(CellState::idle, "homed");
+}
+
+PlannedScan CellController::Impl::scan_and_plan(int pass) {
+  PlannedScan out;
+  out.index = inventory_scans();
+  set_state(CellState::scanning, pass == 0 ? "scan " + std::to_string(out.index)
+                                           : "recovery scan " + std::to_string(out.index) + ", pass " + std::to_string(pass));
+  const ScanData data = devices.scan_bin(pass);
+  set_state(CellState::detecting, std::to_string(data.cloud.size()) + " points");
+  const std::int64_t t0 = devices.now_ns();
+  out.detections = detector->detect(data.cloud, detection_params);
+  const std::vector<double> exposed = exposed_fractions(data.cloud, out.detections, pick_params);
+  out.plan = plan_picks(out.detections, exposed, pick_params);
+  const double compute_ms = ms_between(t0, devices.now_ns());
+  out.points_above_floor = points_above_floor_cells(data.cloud, config.bin);
+
+  const int pickable = static_cast<int>(
+      std::count_if(out.plan.picks.begin(), out.plan.picks.end(), [](const PickCandidate& c) { return c.pickable; }));
+  JournalRecord r;
+  r.kind = RecordKind::scan;
+  r.scan = out.index;
+  r.points = static_cast<int>(data.cloud.size());
+  r.detections = static_cast<int>(out.detections.size());
+  r.pickable = pickable;
+  r.batch = static_cast<int>(out.plan.batch.size());
+  r.compute_ms = compute_ms;
+  current_scan = out.index;
+  journal(r);
+  emit("scan", {{"index", out.index}, {"pass", pass}, {"points", r.points}, {"detections", r.detections},
+                {"pickable", pickable}, {"batch", out.plan.batch}, {"compute_ms", compute_ms}});
+  observer.on_scan(out.index, data, out.detections, out.plan);
+  return out;
+}
+
+bool CellController::Impl::bin_looks_empty(const PlannedScan& scan) const {
+  return scan.points_above_floor < kEmptyBinMaxCells;
+}
+
+std::optional<HeldPart> CellController::Impl::pick(const PlannedScan& scan, int detection) {
+  const Detection& det = scan.detections[static_cast<std::size_t>(detection)];
+  const PickCandidate& candidate = scan.plan.picks[static_cast<std::size_t>(detection)];
+  const PickingPolicy& policy = config.picking;
+  const std::vector<Eigen::Vector3d> points =
+      attempt_points(candidate, det, std::max(1, policy.max_attempts), policy.retry_shift_mm);
+  {
+    std::lock_guard lock(mu);
+    status.held_detection = detection;
+  }
+  set_state(CellState::picking, "pellet " + std::to_string(detection) + " of scan " + std::to_string(scan.index));
+  for (std::size_t attempt = 0; attempt < points.size(); ++attempt) {
+    checkpoint();
+    const Eigen::Isometry3d T_pick = cup_on_face(points[attempt], candidate.approach, devices.tcp_pose().linear());
+    Eigen::Isometry3d T_pre = T_pick;
+    T_pre.translation() += policy.approach_distance_mm * candidate.approach;
+    if (attempt == 0) {
+      Eigen::Isometry3d T_over = T_pre;
+      T_over.translation().z() = std::max(policy.transfer_height_mm, T_pre.translation().z());
+      up_to_transfer_height();
+      move(T_over, transfer_speed());
+    }
+    move(T_pre, attempt == 0 ? transfer_speed() : policy.approach_speed_mm_s);
+
+    JournalRecord begin;
+    begin.kind = RecordKind::pick_begin;
+    begin.pellet = detection;
+    begin.attempt = static_cast<int>(attempt) + 1;
+    begin.point_mm = points[attempt];
+    begin.approach = candidate.approach.normalized();
+    begin.pellet_center_mm = det.pose.center_mm;
+    begin.pellet_axis = det.pose.axis.normalized();
+    journal(begin);
+    move(T_pick, policy.approach_speed_mm_s);
+    devices.set_vacuum(true);
+    if (devices.wait_vacuum_ok(policy.vacuum_timeout_ms)) {
+      const HeldPart part = held_part(devices.tcp_pose(), det.pose.center_mm, det.pose.axis.normalized());
+      JournalRecord picked;
+      picked.kind = RecordKind::picked;
+      picked.pellet = detection;
+      picked.pellet_center_mm = part.center_tcp_mm;
+      picked.pellet_axis = part.axis_tcp;
+      journal(picked);
+      emit("pick", {{"detection", detection}, {"attempt", begin.attempt}, {"ok", true}, {"reason", ""}});
+      move(T_pre, policy.approach_speed_mm_s);
+      if (!part_still_held()) {
+        record_drop(detection, "lift");
+        return std::nullopt;
+      }
+      return part;
+    }
+    devices.set_vacuum(false);
+    JournalRecord failed;
+    failed.kind = RecordKind::pick_failed;
+    failed.pellet = detection;
+    failed.why = "no vacuum within " + std::to_string(static_cast<int>(policy.vacuum_timeout_ms)) + " ms";
+    journal(failed);
+    emit("pick", {{"detection", detection}, {"attempt", begin.attempt}, {"ok", false}, {"reason", failed.why}});
+    move(T_pre, policy.approach_speed_mm_s);
+  }
+  return std::nullopt;
+}
+
+CellController::Impl::InsertOutcome CellController::Impl::insert_held(const HeldPart& part, int pellet) {
+  const std::optional<int> tube = tube_with_room();
+  if (!tube) {
+    set_state(CellState::tubes_full, "holding a part and every tube is full or marked: empty or clear one "
+                                     "(mark it ok), then start");
+    return InsertOutcome::no_tube;
+  }
+  const std::string which = "pellet " + std::to_string(pellet) + " to tube " + std::to_string(*tube);
+  set_state(CellState::transfer, which);
+  up_to_transfer_height();
+  if (!part_still_held()) {
+    record_drop(pellet, "lift");
+    return InsertOutcome::dropped;
+  }
+  const Eigen::Vector3d mouth = config.tubes.mouths_base_mm[static_cast<std::size_t>(*tube)];
+  const Eigen::Isometry3d T_release = release_pose(part, devices.tcp_pose().linear(), mouth,
+                                                   config.pellet.length_mm, config.picking.tube_release_height_mm);
+  Eigen::Isometry3d T_above = T_release;
+  T_above.translation().z() = std::max(config.picking.transfer_height_mm, T_release.translation().z());
+  move(T_above, transfer_speed());
+  if (!part_still_held()) {
+    record_drop(pellet, "transfer");
+    return InsertOutcome::dropped;
+  }
+  checkpoint();
+  set_state(CellState::inserting, which);
+  move(T_release, config.picking.approach_speed_mm_s);
+  if (!part_still_held()) {
+    record_drop(pellet, "over tube");
+    return InsertOutcome::dropped;
+  }
+  release_over(*tube, pellet);
+  up_to_transfer_height();
+  return InsertOutcome::inserted;
+}
+
+void CellController::Impl::release_over(int tube, int pellet) {
+  JournalRecord begin;
+  begin.kind = RecordKind::insert_begin;
+  begin.pellet = pellet;
+  begin.tube = tube;
+  journal(begin);
+  devices.set_vacuum(false);
+  devices.blow_off();
+  double waited = 0;
+  while (devices.gripper().part_present) {
+    if (waited >= kReleaseWaitMs) throw DeviceError("the part did not leave the cup over tube " + std::to_string(tube));
+    devices.sleep_ms(kReleasePollMs);
+    waited += kReleasePollMs;
+  }
+  JournalRecord done;
+  done.kind = RecordKind::inserted;
+  done.pellet = pellet;
+  done.tube = tube;
+  journal(done);
+  {
+    std::lock_guard lock(mu);
+    status.held_detection.reset();
+  }
+  emit("insert", {{"tube", tube}, {"fill", tube_fill(tube)}, {"detection", pellet}});
+}
+
+void CellController::Impl::record_drop(int pellet, const std::string& where) {
+  JournalRecord r;
+  r.kind = RecordKind::dropped;
+  r.pellet = pellet;
+  r.why = where;
+  journal(r);
+  {
+    std::lock_guard lock(mu);
+    status.held_detection.reset();
+  }
+  emit("drop", {{"detection", pellet}, {"where", where}});
+  devices.set_vacuum(false);
+}
+
+// After a restart, a reset or a stop: the journal's last step is finished or undone by what the
+// gripper reads, so a pellet is counted exactly once (docs/cell-controller.md, recovery).
+void CellController::Impl::resolve_open_step() {
+  const JournalTail tail = journal_tail(store.load_records());
+  const GripperReading g = devices.gripper();
+  if (!g.connected) throw DeviceError("gripper not connected");
+  switch (tail.step) {
+    case OpenStep::none:
+      if (g.part_present) throw DeviceError("a part is on the cup but the journal has none open: remove it, then reset");
+      devices.set_vacuum(false);
+      return;
+    case OpenStep::picking: {
+      const JournalRecord& begin = *tail.pick_begin;
+      if (g.part_present) {
+        const HeldPart part = held_part(devices.tcp_pose(), begin.pellet_center_mm, begin.pellet_axis);
+        JournalRecord picked;
+        picked.kind = RecordKind::picked;
+        picked.scan = begin.scan;
+        picked.pellet = begin.pellet;
+        picked.pellet_center_mm = part.center_tcp_mm;
+        picked.pellet_axis = part.axis_tcp;
+        journal(picked);
+        emit("pick", {{"detection", begin.pellet}, {"attempt", begin.attempt}, {"ok", true}, {"reason", "recovered"}});
+        retreat_along(begin);
+        insert_held(part, begin.pellet);
+        return;
+      }
+      devices.set_vacuum(false);
+      JournalRecord failed;
+      failed.kind = RecordKind::pick_failed;
+      failed.scan = begin.scan;
+      failed.pellet = begin.pellet;
+      failed.why = "interrupted";
+      journal(failed);
+      emit("pick", {{"detection", begin.pellet}, {"attempt", begin.attempt}, {"ok", false}, {"reason", "interrupted"}});
+      retreat_along(begin);
+      up_to_transfer_height();
+      return;
+    }
+    case OpenStep::held:
+    case OpenStep::inserting: {
+      const JournalRecord& begin = *tail.pick_begin;
+      if (g.part_present) {
+        const HeldPart part{tail.picked->pellet_center_mm, tail.picked->pellet_axis};
+        retreat_along(begin);
+        insert_held(part, begin.pellet);
+        return;
+      }
+      if (tail.step == OpenStep::inserting) {
+        // Released over the tube before the restart: it went in, count it once.
+        JournalRecord done;
+        done.kind = RecordKind::inserted;
+        done.scan = begin.scan;
+        done.pellet = begin.pellet;
+        done.tube = tail.tube;
+        journal(done);
+        emit("insert", {{"tube", tail.tube}, {"fill", tube_fill(tail.tube)}, {"detection", begin.pellet},
+                        {"reason", "recovered"}});
+      } else {
+        record_drop(begin.pellet, "restart");
+      }
+      devices.set_vacuum(false);
+      retreat_along(begin);
+      up_to_transfer_height();
+      return;
+    }
+  }
+}
+
+// Still on the approach line of that pick (at the part, or part-way up): back out along it first,
+// so the tool does not drag through the pile.
+void CellController::Impl::retreat_along(const JournalRecord& begin) {
+  const Eigen::Isometry3d T_now = devices.tcp_pose();
+  const Eigen::Vector3d pre = begin.point_mm + config.picking.approach_distance_mm * begin.approach;
+  if (distance_to_segment(T_now.translation(), begin.point_mm, pre) > kOnLineToleranceMm) return;
+  Eigen::Isometry3d T_pre = T_now;
+  T_pre.translation() = pre;
+  move(T_pre, config.picking.approach_speed_mm_s);
+}
+
+void CellController::Impl::move(const Eigen::Isometry3d& T_base_tcp, double speed_mm_s) {
+  devices.move_linear(T_base_tcp, speed_mm_s);
+}
+
+void CellController::Impl::up_to_transfer_height() {
+  Eigen::Isometry3d T = devices.tcp_pose();
+  if (T.translation().z() >= config.picking.transfer_height_mm - 0.5) return;
+  T.translation().z() = config.picking.transfer_height_mm;
+  move(T, transfer_speed());
+}
+
+bool CellController::Impl::part_still_held() { return devices.gripper().part_present; }
+
+double CellController::Impl::transfer_speed() const { return 0.8 * config.robot.max_speed_mm_s; }
+
+int CellController::Impl::tube_fill(int tube) const {
+  std::lock_guard lock(mu);
+  const auto i = static_cast<std::size_t>(tube);
+  return i < inventory.tube_fill.size() ? inventory.tube_fill[i] : 0;
+}
+
+int CellController::Impl::inventory_scans() const {
+  std::lock_guard lock(mu);
+  return inventory.counters.scans;
+}
+
+}  // namespace pelletcell::cell
