@@ -1,6 +1,6 @@
 // pelletcell-sim-robot --sensor ADDR:PORT [--cycle 4|12] [--timeout N] [--total-timeout]
 //   [--sentype NAME] [--start X,Y,Z,A,B,C] [--relative] [--holdon 0|1] [--empty-first]
-//   [--duration S] [--realtime]
+//   [--duration S] [--realtime] [--cpu N] [--spin-us US]
 // Runs one simulated RSI session until SIGINT/SIGTERM, --duration or a controller-side stop,
 // then prints its counters as one JSON object. Exit 0 when stopped by us, 1 on a robot fault.
 #include <charconv>
@@ -45,7 +45,7 @@ int usage(const char* message) {
   std::cerr << "pelletcell-sim-robot: " << message
             << "\nusage: pelletcell-sim-robot --sensor ADDR:PORT [--cycle 4|12] [--timeout N] [--total-timeout]"
                " [--sentype NAME] [--start X,Y,Z,A,B,C] [--relative] [--holdon 0|1] [--empty-first]"
-               " [--duration S] [--realtime]\n";
+               " [--duration S] [--realtime] [--cpu N] [--spin-us US]\n";
   return 2;
 }
 
@@ -95,6 +95,10 @@ int main(int argc, char** argv) {
         duration_s = number(value(), "--duration");
       } else if (arg == "--realtime") {
         config.realtime = true;
+      } else if (arg == "--cpu") {
+        config.cpu = static_cast<int>(number(value(), "--cpu"));
+      } else if (arg == "--spin-us") {
+        config.spin_us = static_cast<int>(number(value(), "--spin-us"));
       } else {
         return usage(("unknown option " + arg).c_str());
       }
@@ -115,11 +119,14 @@ int main(int argc, char** argv) {
     std::printf(
         "{\"stop_reason\":\"%s\",\"cycles\":%llu,\"good_replies\":%llu,\"late_cycles\":%llu,"
         "\"stale_replies\":%llu,\"bad_replies\":%llu,\"max_delay\":%lld,\"tick_overruns\":%llu,"
+        "\"late_robot_late\":%llu,\"late_robot_on_time\":%llu,\"max_send_lateness_us\":%.0f,"
         "\"tcp\":[%.4f,%.4f,%.4f,%.4f,%.4f,%.4f]}\n",
         to_string(c.stop_reason), static_cast<unsigned long long>(c.cycles),
         static_cast<unsigned long long>(c.good_replies), static_cast<unsigned long long>(c.late_cycles),
         static_cast<unsigned long long>(c.stale_replies), static_cast<unsigned long long>(c.bad_replies),
-        static_cast<long long>(c.max_delay), static_cast<unsigned long long>(c.tick_overruns), pose.x_mm,
+        static_cast<long long>(c.max_delay), static_cast<unsigned long long>(c.tick_overruns),
+        static_cast<unsigned long long>(c.late_robot_late), static_cast<unsigned long long>(c.late_robot_on_time),
+        c.max_send_lateness_us, pose.x_mm,
         pose.y_mm, pose.z_mm, pose.a_deg, pose.b_deg, pose.c_deg);
     return c.stop_reason == SimStopReason::stopped_by_caller ? 0 : 1;
   } catch (const std::exception& e) {
