@@ -152,7 +152,8 @@ struct SimCellServer::Impl {
   void supervisor_loop();
   void apply_device_fault(const FaultSpec& fault);
   void write_truth();
-  std::uint64_t next_first_ipoc() const;
+  std::uint64_t next_first_ipoc(std::uint64_t last_first_ipoc, std::int64_t session_started_ns,
+                                std::int64_t session_ended_ns) const;
 };
 
 void SimCellServer::Impl::world_loop() {
@@ -263,16 +264,26 @@ void SimCellServer::Impl::capture_loop() {
   }
 }
 
-std::uint64_t SimCellServer::Impl::next_first_ipoc() const {
-  // IPOC counts milliseconds on the controller; a new session continues from the time now.
+// IPOC counts milliseconds on the controller, so a new session continues from the time now; but
+// at least one RSI timeout after the last session's end, because that forward jump (while the link
+// is lost) is how the daemon's RsiDriver tells a new session from a silent old one.
+std::uint64_t SimCellServer::Impl::next_first_ipoc(std::uint64_t last_first_ipoc, std::int64_t session_started_ns,
+                                                   std::int64_t session_ended_ns) const {
   const std::int64_t cycle = settings.config.robot.cycle_ms;
   const std::int64_t elapsed_ms = (monotonic_ns() - t0_ns) / 1'000'000;
-  return SimRobotConfig{}.first_ipoc + static_cast<std::uint64_t>((elapsed_ms / cycle + 2) * cycle);
+  const std::int64_t by_time = elapsed_ms / cycle * cycle;
+  const std::int64_t last_ipoc_offset =
+      static_cast<std::int64_t>(last_first_ipoc - SimRobotConfig{}.first_ipoc) +
+      (session_ended_ns - session_started_ns) / 1'000'000;
+  const std::int64_t after_timeout = last_ipoc_offset + (settings.config.robot.rsi_timeout_cycles + 2) * cycle;
+  return SimRobotConfig{}.first_ipoc + static_cast<std::uint64_t>(std::max(by_time, after_timeout) / cycle * cycle);
 }
 
 void SimCellServer::Impl::supervisor_loop() {
   bool robot_running = true;
   std::int64_t robot_stopped_ns = 0;
+  std::int64_t robot_started_ns = t0_ns;
+  std::uint64_t session_first_ipoc = SimRobotConfig{}.first_ipoc;
   std::int64_t modbus_up_at_ns = 0;  // 0: up
   std::size_t modbus_clients = 0;
   const std::int64_t truth_period = ms_to_ns(settings.truth_interval_ms);
@@ -295,8 +306,10 @@ void SimCellServer::Impl::supervisor_loop() {
     if (!robot_running && now - robot_stopped_ns >= ms_to_ns(settings.rsi_restart_ms)) {
       const KukaFrame at = robot.tcp_pose();
       robot.set_start_pose(at);
-      const std::uint64_t ipoc = next_first_ipoc();
+      const std::uint64_t ipoc = next_first_ipoc(session_first_ipoc, robot_started_ns, robot_stopped_ns);
       robot.start(ipoc);
+      session_first_ipoc = ipoc;
+      robot_started_ns = now;
       rsi_sessions.fetch_add(1);
       robot_running = true;
       spdlog::info("rsi: session started at IPOC {} from ({:.3f}, {:.3f}, {:.3f}, {:.3f}, {:.3f}, {:.3f})", ipoc, at.x_mm,
