@@ -4,3 +4,7 @@ pelletcell_test(NAME test_cell_server_unit LABEL unit
 pelletcell_test(NAME test_cell_server LABEL integration TIMEOUT 120
   SOURCES test_scripted_pick.cpp
   LIBS sim_cell_server hal_kuka_rsi hal_gripper_io core_motion core_config nlohmann_json::nlohmann_json)
+pelletcell_test(NAME test_sim_process LABEL integration TIMEOUT 120
+  SOURCES test_sim_process.cpp
+  LIBS nlohmann_json::nlohmann_json)
+add_dependencies(test_sim_process pelletcell-sim)
