@@ -47,8 +47,14 @@ struct Row {
   sim::SimRobotCounters robot;
   rsi::RsiStatus driver;
   double round_trip_p999_us = 0, round_trip_max_us = 0;  // as the robot saw it (kernel stamps)
-  std::vector<std::string> driver_late;  // one line per late cycle with the robot on time
+  std::vector<std::string> driver_late;  // one line per run of consecutive lates, robot on time
+  std::uint64_t driver_late_in_stalls = 0;  // of those, lates in runs of >= kStallCycles
+  std::uint64_t driver_stalls = 0;
 };
+
+// A run of this many consecutive lates (20 ms at 4 ms) with the robot on time is no slow cycle:
+// the driver's thread was not running at all (the wake-up latency shows how long).
+constexpr std::size_t kStallCycles = 5;
 
 std::vector<pid_t> start_load(int processes) {
   std::vector<pid_t> children;
@@ -68,20 +74,27 @@ void stop_load(const std::vector<pid_t>& children) {
   for (const pid_t pid : children) waitpid(pid, nullptr, 0);
 }
 
-std::string describe_driver_late(const sim::SimCycleRecord& r, const std::vector<rsi::CycleLogEntry>& log) {
-  char line[256];
-  const auto it = std::find_if(log.begin(), log.end(), [&](const rsi::CycleLogEntry& e) { return e.ipoc == r.ipoc; });
-  const double sent_late_us = static_cast<double>(r.send_lateness_ns) / 1e3;
-  if (it == log.end()) {
-    std::snprintf(line, sizeof(line), "IPOC %llu: telegram left %.0f us after its tick; the driver never answered it",
-                  static_cast<unsigned long long>(r.ipoc), sent_late_us);
-  } else {
-    std::snprintf(line, sizeof(line),
-                  "IPOC %llu: telegram left %.0f us after its tick; driver read it %.0f us after the kernel got it, "
-                  "reply sent %.0f us after receipt",
-                  static_cast<unsigned long long>(r.ipoc), sent_late_us, static_cast<double>(it->wakeup_ns) / 1e3,
-                  static_cast<double>(it->latency_ns) / 1e3);
+// One line for a run of consecutive late cycles [first, last] (indices into the record) that
+// the robot sent on time, with the longest wait the driver's log shows around them.
+std::string describe_episode(const std::vector<sim::SimCycleRecord>& record, std::size_t first, std::size_t last,
+                             const std::vector<rsi::CycleLogEntry>& log) {
+  const std::uint64_t ipoc0 = record[first].ipoc, ipoc1 = record[last].ipoc;
+  std::int64_t max_wakeup_ns = -1, max_latency_ns = -1, max_sent_late_ns = 0;
+  std::size_t answered = 0;
+  for (const auto& e : log) {
+    if (e.ipoc < ipoc0 || e.ipoc > ipoc1 + 8) continue;  // + the two telegrams after the episode
+    max_wakeup_ns = std::max(max_wakeup_ns, e.wakeup_ns);
+    max_latency_ns = std::max(max_latency_ns, e.latency_ns);
+    if (e.ipoc <= ipoc1) ++answered;
   }
+  for (std::size_t i = first; i <= last; ++i) max_sent_late_ns = std::max(max_sent_late_ns, record[i].send_lateness_ns);
+  char line[320];
+  std::snprintf(line, sizeof(line),
+                "IPOC %llu..%llu: %zu late cycle(s), telegrams left <= %.0f us after their ticks; the driver answered "
+                "%zu of them; its longest wake-up there %.1f ms, longest receipt-to-reply %.1f ms",
+                static_cast<unsigned long long>(ipoc0), static_cast<unsigned long long>(ipoc1), last - first + 1,
+                static_cast<double>(max_sent_late_ns) / 1e3, answered, static_cast<double>(max_wakeup_ns) / 1e6,
+                static_cast<double>(max_latency_ns) / 1e6);
   return line;
 }
 
@@ -116,9 +129,19 @@ Row run(const std::string& name, std::uint64_t cycles, const Options& options, c
   std::vector<double> round_trips;
   round_trips.reserve(record.size());
   const auto tolerance_ns = std::int64_t{config.on_time_tolerance_us} * 1000;
-  for (const auto& r : record) {
-    if (r.reply_ns >= 0) round_trips.push_back(static_cast<double>(r.reply_ns) / 1e3);
-    if (!r.reply_in_time && r.send_lateness_ns <= tolerance_ns) row.driver_late.push_back(describe_driver_late(r, log));
+  const auto drivers_share = [&](std::size_t i) {
+    return !record[i].reply_in_time && record[i].send_lateness_ns <= tolerance_ns;
+  };
+  for (std::size_t i = 0; i < record.size(); ++i) {
+    if (record[i].reply_ns >= 0) round_trips.push_back(static_cast<double>(record[i].reply_ns) / 1e3);
+    if (!drivers_share(i) || (i > 0 && drivers_share(i - 1))) continue;
+    std::size_t last = i;
+    while (last + 1 < record.size() && drivers_share(last + 1)) ++last;
+    row.driver_late.push_back(describe_episode(record, i, last, log));
+    if (last - i + 1 >= kStallCycles) {
+      ++row.driver_stalls;
+      row.driver_late_in_stalls += last - i + 1;
+    }
   }
   if (!round_trips.empty()) {
     std::sort(round_trips.begin(), round_trips.end());
@@ -144,22 +167,23 @@ double per_10k(std::uint64_t n, std::uint64_t cycles) {
 
 void print_table(const std::vector<Row>& rows) {
   std::printf("\n| run | driver / robot thread | cycles | late | late per 10k | robot telegram left late (robot's share) | "
-              "robot on time (driver's share) | driver's share per 10k | RSITimeouts | reply p50 us | p99 us | p99.9 us | "
+              "robot on time (driver's share) | driver's share per 10k | of it in driver-thread stalls >= 20 ms (stalls) | RSITimeouts | reply p50 us | p99 us | p99.9 us | "
               "max us | wake-up p99.9 us | wake-up max us | round trip at robot p99.9 us | max us | robot ticks sent late | "
               "max send lateness ms | RT-thread page faults |\n");
   std::printf("| --- | --- |");
-  for (int i = 0; i < 18; ++i) std::printf(" ---: |");
+  for (int i = 0; i < 19; ++i) std::printf(" ---: |");
   std::printf("\n");
   for (const auto& r : rows) {
     const auto& c = r.robot;
     const auto& l = r.driver.reply_latency;
     const auto& w = r.driver.wakeup_latency;
-    std::printf("| %s | %s | %llu | %llu | %.2f | %llu | %llu | %.2f | %d | %.0f | %.0f | %.0f | %.0f | %.0f | %.0f | %.0f | %.0f | %llu | "
+    std::printf("| %s | %s | %llu | %llu | %.2f | %llu | %llu | %.2f | %llu (%llu) | %d | %.0f | %.0f | %.0f | %.0f | %.0f | %.0f | %.0f | %.0f | %llu | "
                 "%.2f | %llu |\n",
                 r.name.c_str(), setup_text(r).c_str(), static_cast<unsigned long long>(c.cycles),
                 static_cast<unsigned long long>(c.late_cycles), per_10k(c.late_cycles, c.cycles),
                 static_cast<unsigned long long>(c.late_robot_late), static_cast<unsigned long long>(c.late_robot_on_time),
-                per_10k(c.late_robot_on_time, c.cycles), c.stop_reason == sim::SimStopReason::rsi_timeout ? 1 : 0, l.p50_us,
+                per_10k(c.late_robot_on_time, c.cycles), static_cast<unsigned long long>(r.driver_late_in_stalls),
+                static_cast<unsigned long long>(r.driver_stalls), c.stop_reason == sim::SimStopReason::rsi_timeout ? 1 : 0, l.p50_us,
                 l.p99_us, l.p999_us, l.max_us, w.p999_us, w.max_us, r.round_trip_p999_us, r.round_trip_max_us,
                 static_cast<unsigned long long>(c.telegrams_sent_late), c.max_send_lateness_us / 1e3,
                 static_cast<unsigned long long>(r.driver.counters.page_faults));
@@ -219,7 +243,7 @@ int main(int argc, char** argv) {
   print_table(rows);
   for (const auto& r : rows) {
     if (r.driver_late.empty()) continue;
-    std::printf("\n%s: %zu late with the robot on time%s\n", r.name.c_str(), r.driver_late.size(),
+    std::printf("\n%s: %zu run(s) of late cycles with the robot on time%s\n", r.name.c_str(), r.driver_late.size(),
                 static_cast<int>(r.driver_late.size()) > options.show_late ? " (first ones)" : "");
     for (std::size_t i = 0; i < r.driver_late.size() && static_cast<int>(i) < options.show_late; ++i) {
       std::printf("  %s\n", r.driver_late[i].c_str());
