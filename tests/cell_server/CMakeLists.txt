@@ -8,3 +8,8 @@ pelletcell_test(NAME test_sim_process LABEL integration TIMEOUT 120
   SOURCES test_sim_process.cpp
   LIBS nlohmann_json::nlohmann_json)
 add_dependencies(test_sim_process pelletcell-sim)
+if(TARGET sim_scanner_stream AND TARGET hal_llt_scanner)
+  pelletcell_test(NAME test_cell_scanner_stream LABEL integration TIMEOUT 120
+    SOURCES test_scanner_stream.cpp
+    LIBS sim_cell_server hal_llt_scanner hal_kuka_rsi core_motion core_config)
+endif()
