@@ -72,6 +72,10 @@ int run(const SimArgs& args) {
     settings.modbus_address = args.modbus_listen->address;
     settings.modbus_port = args.modbus_listen->port;
   }
+  if (args.scanner_listen) {
+    settings.scanner_address = args.scanner_listen->address;
+    settings.scanner_port = args.scanner_listen->port;
+  }
   settings.truth_path = args.truth_path;
   settings.rsi_restart_ms = args.rsi_restart_ms;
 

@@ -35,7 +35,7 @@ double real(const std::string& text, const std::string& flag, double lo, double 
 const char* sim_usage() {
   return "usage: pelletcell-sim --config cell.yaml [--pellets N --seed S | --scene scene.json]\n"
          "                      [--modbus-listen ADDR:PORT] [--faults FILE] [--fault \"SPEC\"]...\n"
-         "                      [--truth FILE] [--rsi-restart-ms MS]\n"
+         "                      [--truth FILE] [--rsi-restart-ms MS] [--scanner-listen ADDR:PORT]\n"
          "  runs the simulated cell until SIGTERM/SIGINT; prints READY rsi=.. modbus=.. scanner=.. on stdout\n"
          "  fault SPEC: 'at SECONDS FAULT [ARG]' or 'on EVENT N FAULT [ARG]' (docs/sim-cell.md)\n";
 }
@@ -75,6 +75,8 @@ SimArgs parse_sim_args(const std::vector<std::string>& args) {
       out.scene_path = value();
     } else if (flag == "--modbus-listen") {
       out.modbus_listen = parse_endpoint(value(), flag);
+    } else if (flag == "--scanner-listen") {
+      out.scanner_listen = parse_endpoint(value(), flag);
     } else if (flag == "--faults") {
       out.faults_path = value();
     } else if (flag == "--fault") {

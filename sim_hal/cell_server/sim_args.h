@@ -2,7 +2,7 @@
 // The command line of pelletcell-sim (docs/sim-cell.md), parsed by a pure function:
 //   pelletcell-sim --config cell.yaml [--pellets N --seed S | --scene scene.json]
 //                  [--modbus-listen ADDR:PORT] [--faults FILE] [--fault "SPEC"]...
-//                  [--truth FILE] [--rsi-restart-ms MS]
+//                  [--truth FILE] [--rsi-restart-ms MS] [--scanner-listen ADDR:PORT]
 #include <cstdint>
 #include <optional>
 #include <stdexcept>
@@ -28,6 +28,7 @@ struct SimArgs {
   std::optional<std::uint64_t> seed;     // default 1 (with --scene: the scene's seed)
   std::string scene_path;
   std::optional<Endpoint> modbus_listen;
+  std::optional<Endpoint> scanner_listen;  // addition: overrides scanner.address/port (0: ephemeral)
   std::string faults_path;
   std::vector<std::string> inline_faults;  // --fault, in order
   std::string truth_path;

@@ -7,7 +7,8 @@ using namespace pelletcell::sim;
 TEST_CASE("pelletcell-sim arguments: the contract's flags and the additions", "[cell_server][args]") {
   const SimArgs a = parse_sim_args({"--config", "c.yaml", "--pellets", "12", "--seed", "7", "--modbus-listen",
                                     "0.0.0.0:1502", "--faults", "f.txt", "--fault", "at 1 slip", "--fault=on sealed 1 leak",
-                                    "--truth", "t.json", "--rsi-restart-ms", "250"});
+                                    "--truth", "t.json", "--rsi-restart-ms", "250",
+                                    "--scanner-listen", "127.0.0.1:0"});
   CHECK(a.config_path == "c.yaml");
   CHECK(a.pellets == 12);
   CHECK(a.seed == 7u);
@@ -18,6 +19,8 @@ TEST_CASE("pelletcell-sim arguments: the contract's flags and the additions", "[
   CHECK(a.inline_faults == std::vector<std::string>{"at 1 slip", "on sealed 1 leak"});
   CHECK(a.truth_path == "t.json");
   CHECK(a.rsi_restart_ms == 250);
+  REQUIRE(a.scanner_listen);
+  CHECK(a.scanner_listen->port == 0);
 
   const SimArgs scene = parse_sim_args({"--config=c.yaml", "--scene", "s.json"});
   CHECK(scene.scene_path == "s.json");

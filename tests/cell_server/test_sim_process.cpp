@@ -230,6 +230,28 @@ TEST_CASE("pelletcell-sim: READY, robot telegrams, Modbus, SIGTERM -> exit 0 and
   CHECK_THAT(std::string(telegram, static_cast<std::size_t>(n)), Catch::Contains("<Rob") && Catch::Contains("IPOC"));
   ::close(rsi_socket);
 
+  // The scanner stream: after START, frames of the profile stream wire format arrive.
+  {
+    const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
+    sockaddr_in a{};
+    a.sin_family = AF_INET;
+    a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+    a.sin_port = htons(scanner_port);
+    REQUIRE(::connect(fd, reinterpret_cast<sockaddr*>(&a), sizeof a) == 0);
+    REQUIRE(::send(fd, "START\n", 6, 0) == 6);
+    std::string header;
+    pollfd q{fd, POLLIN, 0};
+    while (header.size() < 24 && ::poll(&q, 1, 3000) == 1) {
+      char chunk[24];
+      const ssize_t got = ::recv(fd, chunk, 24 - header.size(), 0);
+      if (got <= 0) break;
+      header.append(chunk, static_cast<std::size_t>(got));
+    }
+    ::close(fd);
+    REQUIRE(header.size() == 24);
+    CHECK(header.substr(0, 4) == "PCPF");
+  }
+
   // The first truth file is written within its 500 ms period.
   for (int i = 0; i < 300 && !fs::exists(truth_path); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(10));
   CHECK(fs::exists(truth_path));
