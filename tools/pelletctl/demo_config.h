@@ -1,0 +1,30 @@
+#pragma once
+// pelletctl demo's copy of the cell description: the same cell with free loopback ports for RSI
+// (UDP, the daemon listens), Modbus and the scanner stream (TCP, the simulator listens), and the
+// daemon's directories inside the run directory.
+#include <cstdint>
+#include <string>
+#include <string_view>
+
+namespace pelletcell::cli {
+
+struct DemoPorts {
+  std::uint16_t rsi = 0, modbus = 0, scanner = 0;
+};
+
+struct DemoPaths {
+  std::string state_dir, socket_path;
+};
+
+// Pure: the YAML text with robot.rsi_port, gripper.port, scanner.port, daemon.state_dir,
+// daemon.socket replaced and daemon.socket_group emptied (the daemon's own group: the demo user
+// need not be in the production group). Throws ConfigError when the text is not a cell
+// description with those sections.
+std::string demo_config_text(std::string_view yaml_text, const DemoPorts& ports, const DemoPaths& paths,
+                             const std::string& source_name);
+
+// Ports the kernel just handed out for port 0 on 127.0.0.1 and released: three distinct ones.
+// They may be taken again before the children bind them; the caller retries on a bind failure.
+DemoPorts pick_free_ports();
+
+}  // namespace pelletcell::cli
