@@ -25,7 +25,7 @@ std::string variant_of(double tilt_deg) {
 
 }  // namespace
 
-BinSweep plan_bin_sweep(const CellConfig& config, int pass, const CartesianLimits& limits) {
+BinSweep plan_bin_sweep(const CellConfig& config, int pass, const CartesianLimits& limits, bool reverse) {
   const ScannerSpec& scanner = config.scanner;
   const BinSpec& bin = config.bin;
   if (pass < 0) throw ConfigError("bin sweep: pass " + std::to_string(pass) + " must be >= 0");
@@ -69,8 +69,9 @@ BinSweep plan_bin_sweep(const CellConfig& config, int pass, const CartesianLimit
     T_base_sensor.translation() = line_on_floor - view_axis * floor_range_mm;
     return Eigen::Isometry3d(T_base_sensor * T_flange_sensor.inverse());
   };
-  sweep.T_base_flange_from = flange_at(along_min - margin_mm);
-  sweep.T_base_flange_to = flange_at(along_max + margin_mm);
+  sweep.reverse = reverse;
+  sweep.T_base_flange_from = flange_at(reverse ? along_max + margin_mm : along_min - margin_mm);
+  sweep.T_base_flange_to = flange_at(reverse ? along_min - margin_mm : along_max + margin_mm);
   sweep.trajectory = CartesianTrajectory::sweep(sweep.T_base_flange_from, sweep.T_base_flange_to, speed_mm_s, limits);
   return sweep;
 }

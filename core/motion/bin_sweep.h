@@ -31,11 +31,13 @@ struct BinSweep {
   Eigen::Isometry3d T_base_flange_from = Eigen::Isometry3d::Identity();  // constant speed from here
   Eigen::Isometry3d T_base_flange_to = Eigen::Isometry3d::Identity();    // ... to here
   double speed_mm_s = 0;
+  bool reverse = false;  // from the far end of the bin back
   CartesianTrajectory trajectory;  // run-up + constant speed + run-out; starts at start_pose()
 };
 
 // Throws ConfigError (no measuring range, empty bin, a mount that does not look down, pass < 0)
 // and LimitError (speed above the limits, run-up or run-out outside the workspace).
-BinSweep plan_bin_sweep(const CellConfig& config, int pass, const CartesianLimits& limits);
+// reverse: the same line the other way (a timing calibration compares both directions).
+BinSweep plan_bin_sweep(const CellConfig& config, int pass, const CartesianLimits& limits, bool reverse = false);
 
 }  // namespace pelletcell

@@ -25,9 +25,9 @@ BinScanner::BinScanner(const CellConfig& config, const BinScanSettings& settings
   options_.time_offset_ns += settings.time_offset_ns;
 }
 
-RawScan BinScanner::record(int pass) {
+RawScan BinScanner::record(int pass, bool reverse) {
   RawScan raw;
-  raw.sweep = plan_bin_sweep(config_, pass, motion_.limits());
+  raw.sweep = plan_bin_sweep(config_, pass, motion_.limits(), reverse);
   const double approach = settings_.approach_speed_mm_s > 0 ? settings_.approach_speed_mm_s : config_.robot.max_speed_mm_s;
   motion_.move_linear(raw.sweep.trajectory.start_pose(), approach);
 

@@ -38,7 +38,7 @@ class BinScanner {
 
   // Throws DeviceError (no profiles, scanner not acquiring, motion failures), LimitError,
   // MotionInterrupted; acquisition is stopped on every way out.
-  RawScan record(int pass);
+  RawScan record(int pass, bool reverse = false);
   cell::ScanData assemble(const RawScan& raw) const;
   cell::ScanData scan(int pass) { return assemble(record(pass)); }
 

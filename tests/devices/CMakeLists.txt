@@ -10,9 +10,9 @@ if(TARGET daemon_devices)
   pelletcell_test(NAME test_devices_no_allocation LABEL integration TIMEOUT 120
     SOURCES test_no_allocation.cpp
     LIBS daemon_devices sim_robot core_config)
-  if(TARGET sim_scanner_stream AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/test_cell_devices.cpp)
+  if(TARGET sim_cell_server AND TARGET sim_scanner_stream)
     pelletcell_test(NAME test_devices_cell LABEL integration TIMEOUT 300
       SOURCES test_cell_devices.cpp
-      LIBS daemon_devices sim_robot sim_modbus sim_scanner sim_scanner_stream sim_world core_config)
+      LIBS daemon_devices sim_cell_server sim_world core_config)
   endif()
 endif()
