@@ -71,6 +71,16 @@ std::vector<int> truth_tube_fill(const json& truth) {
 
 double ratio(double numerator, double denominator) { return denominator > 0 ? numerator / denominator : 0.0; }
 
+// The daemon's own figure (its clock, first activity to last insert) when it gives one; else the
+// demo's wall time from start to the end of the run per inserted pellet.
+double mean_cycle_s(const json& stats, double run_seconds, int inserted) {
+  const auto it = stats.find("mean_cycle_s");
+  if (it != stats.end() && it->is_number() && it->get<double>() > 0 && std::isfinite(it->get<double>())) {
+    return it->get<double>();
+  }
+  return ratio(std::max(0.0, run_seconds), inserted);
+}
+
 std::string list_text(const std::vector<int>& values) {
   std::string text = "[";
   for (std::size_t i = 0; i < values.size(); ++i) {
@@ -121,8 +131,8 @@ json build_report(const json& stats, const json& truth, double run_seconds) {
       {"scans", scans},
       {"picks_per_scan", ratio(picks_ok, scans)},
       {"pick_success_rate", ratio(picks_ok, attempted)},
-      {"mean_cycle_s", ratio(std::max(0.0, run_seconds), inserted)},
-      {"compute_ms_per_pick", ratio(compute_ms_total, picks_ok)},
+      {"mean_cycle_s", mean_cycle_s(stats, run_seconds, inserted)},
+      {"compute_ms_per_pick", ratio(compute_ms_total, attempted)},
       {"tubes", tubes},
   };
   if (!errors.empty()) report["errors"] = errors;

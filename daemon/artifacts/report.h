@@ -9,7 +9,8 @@ namespace pelletcell::artifacts {
 
 // stats: the `result` of the daemon's `stats` command (counters at top level or under
 // "counters"; tube fill as "tube_fill" or "tubes"). truth: pelletcell-sim's --truth file.
-// run_seconds: wall time from the accepted `start` to `bin_empty` (or to the end of the run).
+// run_seconds: wall time from the accepted `start` to `bin_empty` (or to the end of the run);
+// used for mean_cycle_s only when the daemon's stats carry no "mean_cycle_s" of their own.
 // The report has exactly the keys, plus "errors" (a list of strings) only when the
 // daemon's and the truth's counts disagree.
 nlohmann::json build_report(const nlohmann::json& stats, const nlohmann::json& truth, double run_seconds);

@@ -37,9 +37,17 @@ TEST_CASE("report: figures of a complete run") {
   CHECK(report.at("picks_per_scan").get<double>() == Approx(5.0));
   CHECK(report.at("pick_success_rate").get<double>() == Approx(10.0 / 11.0));
   CHECK(report.at("mean_cycle_s").get<double>() == Approx(5.0));
-  CHECK(report.at("compute_ms_per_pick").get<double>() == Approx(8.4));
+  CHECK(report.at("compute_ms_per_pick").get<double>() == Approx(84.0 / 11.0));  // per attempt
   CHECK(report.at("tubes") == json({6, 4, 0}));
   CHECK(report_complete(report));
+}
+
+TEST_CASE("report: the daemon's own mean cycle wins over the demo's wall time") {
+  json stats = ten_pellet_stats();
+  stats["mean_cycle_s"] = 4.25;
+  CHECK(build_report(stats, ten_pellet_truth(), 50.0).at("mean_cycle_s").get<double>() == Approx(4.25));
+  stats["mean_cycle_s"] = 0.0;  // no insert timed by the daemon: the wall time per insert
+  CHECK(build_report(stats, ten_pellet_truth(), 50.0).at("mean_cycle_s").get<double>() == Approx(5.0));
 }
 
 TEST_CASE("report: exactly the issue's keys") {
