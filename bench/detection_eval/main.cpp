@@ -102,10 +102,12 @@ int main(int argc, char** argv) {
   std::vector<int> counts = {10, 20, 30, 40, 50, 60};
   std::string source = "sim", config_path;
   double speed = 0;
+  int sweeps = 1;
+  bool use_views = true;  // tell the detectors where the scanner looked from (sim source)
   if (argc % 2 == 0) {  // flags come in pairs: a lone one (e.g. --help) is not silently ignored
     std::fprintf(stderr, "usage: bench_detection_eval [--source sim|synthetic] [--scenes N] [--seed S] "
                          "[--methods a,b,...] [--counts a,b,...] [--speed MM_S] [--spacing MM] [--config F] "
-                         "[--verbose 0|1]\n%s needs a value\n", argv[argc - 1]);
+                         "[--sweeps 1|2] [--views 0|1] [--only N] [--verbose 0|1]\n%s needs a value\n", argv[argc - 1]);
     return 2;
   }
   for (int i = 1; i + 1 < argc; i += 2) {
@@ -115,6 +117,8 @@ int main(int argc, char** argv) {
     else if (flag == "--methods") methods = split(value);
     else if (flag == "--verbose") verbose = value == "1";
     else if (flag == "--only") only_scene = std::atoi(value.c_str());
+    else if (flag == "--sweeps" && (value == "1" || value == "2")) sweeps = std::atoi(value.c_str());
+    else if (flag == "--views" && (value == "0" || value == "1")) use_views = value == "1";
     else if (flag == "--spacing") spacing = std::atof(value.c_str());
     else if (flag == "--speed") speed = std::atof(value.c_str());
     else if (flag == "--config") config_path = value;
@@ -146,8 +150,10 @@ int main(int argc, char** argv) {
     SyntheticPile pile;
     std::vector<double> exposure_of;  // per truth pellet, the fraction "exposed" is judged on
     std::vector<char> end_seen;       // per truth pellet: its position along the axis is in the data
+    std::vector<ScanView> views;
     if (source == "sim") {
-      eval::SimScene scene = eval::make_sim_scene(config, sp.pellet, sp.pellets, sp.seed, speed);
+      eval::SimScene scene = eval::make_sim_scene(config, sp.pellet, sp.pellets, sp.seed, speed, sweeps);
+      if (use_views) views = scene.views;
       pile.pellets = std::move(scene.pellets);
       pile.cloud = std::move(scene.cloud);
       exposure_of = std::move(scene.observed_fraction);
@@ -168,6 +174,7 @@ int main(int argc, char** argv) {
     DetectionParams dp;
     dp.pellet = sp.pellet;
     dp.bin = sp.bin;
+    dp.views = views;
     PickParams pp;
     pp.pellet = sp.pellet;
     pp.bin = sp.bin;
@@ -273,8 +280,9 @@ int main(int argc, char** argv) {
     count_list.append(std::to_string(k));
   }
   if (source == "sim") {
-    std::printf("source sim: physics piles, scanner model, sweep %.0f mm/s, assembled clouds; exposed = traced observation on %.2f mm cells\n",
-                speed, observed_cell_mm);
+    std::printf("source sim: physics piles, scanner model, %d sweep%s at %.0f mm/s%s, assembled clouds%s; exposed = traced observation on %.2f mm cells\n",
+                sweeps, sweeps == 2 ? "s" : "", speed, sweeps == 2 ? " (second with the sensor turned 180 deg), merged" : "",
+                use_views ? ", scan views given to the detectors" : "", observed_cell_mm);
   } else {
     std::printf("source synthetic: straight-down drops, z-buffer scan, spacing %.2f mm; exposed = height-grid exposure\n", spacing);
   }

@@ -54,14 +54,9 @@ std::vector<double> observed_fractions(const std::vector<Cylinder>& pellets, con
 }  // namespace
 
 SimScene scan_sim_pellets(const CellConfig& config, const std::vector<Cylinder>& pellets, std::uint64_t seed,
-                          double speed_mm_s) {
+                          double speed_mm_s, int sweeps) {
   SimScene out;
   out.pellets = pellets;
-  const sim::SweepPlan plan = [&] {
-    sim::SweepPlan p = sim::sweep_over_bin(config, speed_mm_s, config.scanner.profile_rate_hz);
-    p.seed = seed;
-    return p;
-  }();
   const ScanWorld world{pellets, config.bin};
 
   ObservationGrid grid;
@@ -90,22 +85,38 @@ SimScene scan_sim_pellets(const CellConfig& config, const std::vector<Cylinder>&
       }
     }
   };
-  const sim::SimulatedScan scan = sim::simulate_scan(config, world, plan, seed, observe);
-  // Latency calibration against the simulator's true shutter times, as sim-scan does by default.
-  AssemblyOptions options = assembly_options_from_config(config);
-  options.time_offset_ns = sim::calibrated_time_offset_ns(scan, options.clock);
-  out.cloud = assemble_scan(scan.profiles, scan.sweep.flange_poses, options).cloud;
+  const Eigen::Isometry3d T_flange_sensor = to_isometry(config.scanner.T_flange_sensor);
+  for (int sweep = 0; sweep < sweeps; ++sweep) {
+    sim::SweepPlan plan = sim::sweep_over_bin(config, speed_mm_s, config.scanner.profile_rate_hz);
+    plan.seed = seed + 1000 * static_cast<std::uint64_t>(sweep);
+    if (sweep == 1) {
+      // Sensor turned about its own z axis (which points straight down): same line, detector opposite.
+      const Eigen::Vector3d sensor_origin = plan.T_base_flange_start * T_flange_sensor.translation();
+      const Eigen::Matrix3d R_turned = Eigen::AngleAxisd(3.14159265358979323846, Eigen::Vector3d::UnitZ()).toRotationMatrix() *
+                                       plan.T_base_flange_start.linear();
+      plan.T_base_flange_start.linear() = R_turned;
+      plan.T_base_flange_start.translation() = sensor_origin - R_turned * T_flange_sensor.translation();
+    }
+    const sim::SimulatedScan scan = sim::simulate_scan(config, world, plan, plan.seed, observe);
+    // Latency calibration against the simulator's true shutter times, as sim-scan does by default.
+    AssemblyOptions options = assembly_options_from_config(config);
+    options.time_offset_ns = sim::calibrated_time_offset_ns(scan, options.clock);
+    const PointCloud cloud = assemble_scan(scan.profiles, scan.sweep.flange_poses, options).cloud;
+    out.cloud.points_base_mm.insert(out.cloud.points_base_mm.end(), cloud.points_base_mm.begin(), cloud.points_base_mm.end());
+    out.views.push_back(scan_view_from_pose(plan.T_base_flange_start * T_flange_sensor,
+                                            config.scanner.detector_p_sensor_mm, plan.direction_base));
+  }
   out.observed_fraction = observed_fractions(pellets, grid, config.scanner.max_incidence_deg);
   return out;
 }
 
 SimScene make_sim_scene(const CellConfig& config, const PelletSpec& pellet, int pellets, std::uint64_t seed,
-                        double speed_mm_s) {
+                        double speed_mm_s, int sweeps) {
   sim::PileOptions options;
   options.pellets = std::min(pellets, sim::max_pellets_for_bin(pellet, config.bin));
   options.seed = seed;
   const sim::Scene scene = sim::generate_pile(options, pellet, config.bin, config.classification);
-  return scan_sim_pellets(config, sim::pellet_cylinders(scene), seed, speed_mm_s);
+  return scan_sim_pellets(config, sim::pellet_cylinders(scene), seed, speed_mm_s, sweeps);
 }
 
 }  // namespace pelletcell::eval

@@ -8,6 +8,7 @@
 
 #include "core/cloud/point_cloud.h"
 #include "core/config/cell_config.h"
+#include "core/detection/detector.h"
 #include "core/geometry/cylinder.h"
 
 namespace pelletcell::eval {
@@ -24,14 +25,18 @@ struct SimScene {
   // (the top cap of a standing pellet counts). Without one, nothing in the data says where the
   // pellet is along its axis.
   std::vector<char> end_observed;
+  std::vector<ScanView> views;  // one per sweep merged into the cloud
 };
 
 // config: the cell (bin, scanner, mount, robot limits); pellet: its size (overrides config).
+// sweeps 2: a second sweep with the sensor turned 180 deg about its z axis (flange A + 180), which
+// puts the detector on the other side: the wall and neighbour shadows of one sweep are lit in the
+// other. The clouds are merged; observation is the union of both.
 SimScene make_sim_scene(const CellConfig& config, const PelletSpec& pellet, int pellets, std::uint64_t seed,
-                        double speed_mm_s);
+                        double speed_mm_s, int sweeps = 1);
 
 // The scene -> cloud part alone (for hand-made scenes): scan `pellets` with the cell's scanner.
 SimScene scan_sim_pellets(const CellConfig& config, const std::vector<Cylinder>& pellets, std::uint64_t seed,
-                          double speed_mm_s);
+                          double speed_mm_s, int sweeps = 1);
 
 }  // namespace pelletcell::eval

@@ -2,6 +2,7 @@
 // One interface for every pellet detection method. Input: a cloud in the base frame (mm, z up)
 // that may contain floor, bin walls, noise and outliers. Output: full cylinder poses.
 // Methods: "model" (default, ours), "hough" and "average" (the seed report's), "ransac" (PCL).
+#include <Eigen/Geometry>
 #include <memory>
 #include <string>
 #include <string_view>
@@ -13,10 +14,27 @@
 
 namespace pelletcell {
 
+// Where one sweep of the line scanner looked from. Once the floor is removed, a shadow and free
+// floor both leave no data; the viewpoint tells them apart. The laser origin moves along
+// sweep_direction (the laser plane is perpendicular to it); the detector rides beside it.
+struct ScanView {
+  Eigen::Vector3d laser_origin_mm = Eigen::Vector3d::Zero();     // at any one profile, base frame
+  Eigen::Vector3d sweep_direction = Eigen::Vector3d::UnitX();    // unit, base frame
+  Eigen::Vector3d detector_offset_mm = Eigen::Vector3d::Zero();  // detector - laser origin, base frame
+};
+
+// From the sensor pose at any one profile of a straight sweep and the detector's position in the
+// sensor frame (config scanner.detector_p_sensor).
+ScanView scan_view_from_pose(const Eigen::Isometry3d& T_base_sensor, const Eigen::Vector3d& p_sensor_detector_mm,
+                             const Eigen::Vector3d& sweep_direction_base);
+
 struct DetectionParams {
   PelletSpec pellet;
   BinSpec bin;
   ClassificationSpec classification;
+  // The sweeps merged into the cloud; empty = unknown (then any wall or taller neighbour near a
+  // hidden end is taken to possibly shadow it).
+  std::vector<ScanView> views;
   // Seconds are not an input: a method must not read the clock to decide anything.
 };
 

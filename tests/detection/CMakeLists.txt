@@ -1,5 +1,5 @@
 pelletcell_test(NAME test_detection LABEL unit
-  SOURCES test_common.cpp test_model_detector.cpp
+  SOURCES test_common.cpp test_model_detector.cpp test_scan_view.cpp
   LIBS core_detection_model core_detection_common core_detection)
 # Runs the built pelletctl: the `detect` command-line contract.
 pelletcell_test(NAME test_detect_cli LABEL integration

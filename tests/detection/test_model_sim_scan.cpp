@@ -121,3 +121,30 @@ TEST_CASE("model on scanner-model clouds: a lying pellet in the wall shadow agai
   CHECK_FALSE(dets[static_cast<std::size_t>(l)].axial_position_observed);
   CHECK(dets[static_cast<std::size_t>(l)].axial_uncertainty_mm > 0.5);
 }
+
+TEST_CASE("model on scanner-model clouds: the scan view tells a wall shadow from a free end", "[model][sim]") {
+  // A lying pellet whose x_min end is in the wall's detector shadow; beyond its other end, 4 mm
+  // away, stands a taller pellet. Without the view that taller neighbour might shadow the end,
+  // so neither end proves anything and the pellet is flagged as placed by a guess. With the view
+  // (the detector looks from the x_min side, so the standing pellet shadows only its own far
+  // side) the free end places it.
+  const CellConfig& config = sim_cell();
+  const BinSpec& bin = config.bin;
+  const Cylinder lying = on_floor(bin.x_min_mm + 21, 0, 90, 0, bin);
+  const Cylinder standing = on_floor(bin.x_min_mm + 39, 0, 0, 0, bin);
+  const PointCloud cloud = scan({lying, standing}, 250);
+  const sim::SweepPlan plan = sim::sweep_over_bin(config, 250, config.scanner.profile_rate_hz);
+  DetectionParams with_view = detection_params(bin);
+  with_view.views = {scan_view_from_pose(plan.T_base_flange_start * to_isometry(config.scanner.T_flange_sensor),
+                                         config.scanner.detector_p_sensor_mm, plan.direction_base)};
+  for (bool view_known : {false, true}) {
+    const auto dets = make_model_detector()->detect(cloud, view_known ? with_view : detection_params(bin));
+    const int l = nearest(dets, lying), s = nearest(dets, standing);
+    REQUIRE(l >= 0);
+    REQUIRE(s >= 0);
+    CHECK((dets[static_cast<std::size_t>(s)].pose.center_mm - standing.center_mm).norm() < 0.1);
+    const Detection& d = dets[static_cast<std::size_t>(l)];
+    CHECK(d.axial_position_observed == view_known);
+    if (view_known) CHECK((d.pose.center_mm - lying.center_mm).norm() < 0.15);
+  }
+}

@@ -19,6 +19,8 @@ ModelParams derive_params(const DetectionParams& in, double point_spacing_mm, do
   ModelParams p;
   p.radius_mm = 0.5 * in.pellet.diameter_mm;
   p.length_mm = in.pellet.length_mm;
+  p.bin = in.bin;
+  p.views = in.views;
   // About 24 cells across a pellet: fine enough for the rim, coarse enough to average noise.
   p.cell_mm = cell_mm > 0 ? cell_mm : std::clamp(in.pellet.diameter_mm / 24.0, 0.25, 0.5);
   p.normal_window_cells = 2;

@@ -1,5 +1,7 @@
 #pragma once
 // Internal tuning of the model method, derived from the pellet size (internal header).
+#include <vector>
+
 #include "core/detection/detector.h"
 
 namespace pelletcell::model {
@@ -16,6 +18,8 @@ struct ModelParams {
   double max_fit_rms_mm = 0.25;
   double max_see_through_share = 0.12;
   double max_penetration_mm = 1.0;    // between two accepted pellets
+  BinSpec bin;
+  std::vector<ScanView> views;        // empty: shadows are guessed from walls and taller neighbours
 };
 
 // cell_mm 0: about 24 cells across a pellet (0.25..0.5 mm).

@@ -7,6 +7,7 @@
 #include <numbers>
 #include <vector>
 
+#include "core/detection/common/scan_view.h"
 #include "core/geometry/cylinder_surface.h"
 
 namespace pelletcell::model {
@@ -96,6 +97,12 @@ std::vector<Eigen::Vector3d> gather_rim(const HeightGrid& grid, const Cylinder& 
     }
   for (int k = 0; k < kSectors; ++k) {
     if (spoiled[k] || best_r[k] < R - 0.7) continue;
+    if (!params.views.empty()) {
+      // Where the rim itself lies in a shadow, the outermost point is the shadow's edge.
+      const double phi = -kPiHere + (k + 0.5) * 2 * kPiHere / kSectors;
+      const Eigen::Vector3d rim_point = cc + (R + 0.3) * (std::cos(phi) * u + std::sin(phi) * v);
+      if (!seen_from_any(grid, params.bin, params.views, rim_point)) continue;
+    }
     rim.push_back(best_p[k]);
   }
   return rim;
@@ -110,17 +117,19 @@ std::vector<Eigen::Vector3d> gather_rim(const HeightGrid& grid, const Cylinder& 
 // Then the data may hide more of this pellet and the end proves nothing.
 enum class EndEvidence { free, occluded, unknown };
 
-double wall_gap(const HeightGrid& grid, const Eigen::Vector3d& p) {
+// A bin wall shadows a strip along it: only an end that is near a wall and nearer to it than the
+// pellet's centre can be hidden in that strip.
+bool faces_near_wall(const HeightGrid& grid, const Eigen::Vector3d& end, const Eigen::Vector3d& centre, double reach) {
   const double x1 = grid.x0() + grid.nx() * grid.cell_mm(), y1 = grid.y0() + grid.ny() * grid.cell_mm();
-  return std::min({p.x() - grid.x0(), x1 - p.x(), p.y() - grid.y0(), y1 - p.y()});
+  auto near = [&](double end_gap, double centre_gap) { return end_gap < reach && end_gap < centre_gap; };
+  return near(end.x() - grid.x0(), centre.x() - grid.x0()) || near(x1 - end.x(), x1 - centre.x()) ||
+         near(end.y() - grid.y0(), centre.y() - grid.y0()) || near(y1 - end.y(), y1 - centre.y());
 }
 
 // `beyond`: just past the end of the mantle run, on the pellet's top line.
 bool shadow_caster_near(const HeightGrid& grid, const Eigen::Vector3d& beyond, const Eigen::Vector3d& centre,
                         double diameter) {
-  // A wall shadows a strip along it: only the end that faces the wall can be hidden in it.
-  const double gap = wall_gap(grid, beyond);
-  if (gap < 2 * diameter && gap < wall_gap(grid, centre)) return true;
+  if (faces_near_wall(grid, beyond, centre, 2 * diameter)) return true;
   const CellBox b = box_around(grid, beyond, diameter, diameter);
   for (int iy = b.iy0; iy <= b.iy1; ++iy)
     for (int ix = b.ix0; ix <= b.ix1; ++ix) {
@@ -130,7 +139,8 @@ bool shadow_caster_near(const HeightGrid& grid, const Eigen::Vector3d& beyond, c
   return false;
 }
 
-EndEvidence end_evidence(const HeightGrid& grid, const Cylinder& cyl, double t_end, double direction) {
+EndEvidence end_evidence(const HeightGrid& grid, const Cylinder& cyl, double t_end, double direction,
+                         const ModelParams& params) {
   const Eigen::Vector3d n_up = up_perpendicular(cyl.axis);
   for (double step : {0.6, 1.2}) {
     const Eigen::Vector3d p = cyl.center_mm + (t_end + direction * step) * cyl.axis + cyl.radius_mm * n_up;
@@ -139,6 +149,13 @@ EndEvidence end_evidence(const HeightGrid& grid, const Cylinder& cyl, double t_e
     return grid.point(*cell).z() >= p.z() - 0.5 ? EndEvidence::occluded : EndEvidence::free;
   }
   const Eigen::Vector3d beyond = cyl.center_mm + (t_end + direction * 1.2) * cyl.axis + cyl.radius_mm * n_up;
+  if (!params.views.empty()) {
+    // Had the pellet gone on, the scan would have seen its top line there: the end is real.
+    const Eigen::Vector3d near_end = cyl.center_mm + (t_end + direction * 0.6) * cyl.axis + cyl.radius_mm * n_up;
+    const bool seen = seen_from_any(grid, params.bin, params.views, near_end) &&
+                      seen_from_any(grid, params.bin, params.views, beyond);
+    return seen ? EndEvidence::free : EndEvidence::unknown;
+  }
   return shadow_caster_near(grid, beyond, cyl.center_mm, 2 * cyl.radius_mm) ? EndEvidence::unknown : EndEvidence::free;
 }
 
@@ -172,7 +189,7 @@ struct AxialPlacement {
 // An end proven real fixes the position to about this (raw-point extent against the true end).
 constexpr double kEndPlacementMm = 0.3;
 
-void place_along_axis(const HeightGrid& grid, Cylinder& cyl, AxialPlacement& placement) {
+void place_along_axis(const HeightGrid& grid, Cylinder& cyl, const ModelParams& params, AxialPlacement& placement) {
   const double R = cyl.radius_mm, L = cyl.length_mm;
   const Eigen::Vector3d a = cyl.axis;
   Cylinder longer = cyl;
@@ -233,7 +250,7 @@ void place_along_axis(const HeightGrid& grid, Cylinder& cyl, AxialPlacement& pla
   } else if (extent > L + 1.0) {
     t_c = densest_window(grid, cyl, ts, best_first, best_last);
   } else {
-    const int hi = strength(end_evidence(grid, cyl, t_hi, +1)), lo = strength(end_evidence(grid, cyl, t_lo, -1));
+    const int hi = strength(end_evidence(grid, cyl, t_hi, +1, params)), lo = strength(end_evidence(grid, cyl, t_lo, -1, params));
     if (hi > lo) {
       t_c = t_hi - 0.5 * L;
     } else if (lo > hi) {
@@ -354,7 +371,7 @@ FitResult fit_pellet(const HeightGrid& grid, const Cylinder& initial, const Mode
     gauss_newton_step(cyl, s.points, rim, params.radius_mm - params.rim_bias_mm,
                       it < 6 ? gates[it] / 6 : 0.02);
     placement = AxialPlacement{};
-    if (!result.cap_seen) place_along_axis(grid, cyl, placement);
+    if (!result.cap_seen) place_along_axis(grid, cyl, params, placement);
     const bool settled = (cyl.center_mm - before.center_mm).norm() < 0.002 &&
                          axis_angle_deg(cyl.axis, before.axis) < 0.01;
     if (settled && it >= 6) break;
