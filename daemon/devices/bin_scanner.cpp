@@ -33,10 +33,15 @@ RawScan BinScanner::record(int pass, bool reverse) {
 
   (void)source_.take_profiles();  // whatever an earlier, failed scan left behind
   source_.start_acquisition();
-  struct StopAcquisition {
+  struct StopAcquisition {  // on every way out, exactly once
     scanner::ProfileSource& source;
-    ~StopAcquisition() { source.stop_acquisition(); }
-  } stop_on_exit{source_};
+    bool stopped = false;
+    void now() {
+      if (!stopped) source.stop_acquisition();
+      stopped = true;
+    }
+    ~StopAcquisition() { now(); }
+  } acquisition{source_};
   if (!scanner::wait_for_state(source_, scanner::ScannerState::acquiring, settings_.acquire_wait_ms)) {
     const scanner::ScannerStatus status = source_.status();
     throw DeviceError(fmt::format("scanner not acquiring within {:g} ms: {}{}{}", settings_.acquire_wait_ms,
@@ -47,7 +52,7 @@ RawScan BinScanner::record(int pass, bool reverse) {
   motion_.run(raw.sweep.trajectory);
   raw.sweep_end_ns = monotonic_ns();
   std::this_thread::sleep_for(std::chrono::duration<double, std::milli>(settings_.tail_ms));
-  source_.stop_acquisition();
+  acquisition.now();
   raw.profiles = source_.take_profiles();
   raw.flange_poses = motion_.pose_history().window(raw.sweep_begin_ns - kPoseMarginNs, raw.sweep_end_ns + kPoseMarginNs);
   if (raw.profiles.empty()) {

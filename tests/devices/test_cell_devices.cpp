@@ -234,7 +234,9 @@ TEST_CASE("timing residual between profile and RSI stamps: forward and reverse s
               "bias %+.3f mm; with time offset %+.3f ms: forward %+.3f, reverse %+.3f mm\n",
               v, fwd, rev, residual_ms, bias_mm, -residual_ms, fwd_after, rev_after);
   CHECK(std::abs(fwd_after - rev_after) < 0.05);
-  CHECK(std::abs(bias_mm) < 0.1);
+  // Not zero: each sweep has its own phase between the sim's 2 ms capture and 4 ms robot ticks
+  // (the capture takes the pose of the last tick), worth up to +-1 ms, +-0.1 mm at 100 mm/s.
+  CHECK(std::abs(bias_mm) < 0.2);
 }
 
 TEST_CASE("DevicesOptions.scan_time_offset_ms reaches the scan assembly") {
