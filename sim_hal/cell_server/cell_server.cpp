@@ -160,6 +160,8 @@ void SimCellServer::Impl::world_loop() {
   const std::int64_t period = ms_to_ns(settings.world_step_ms);
   const GripperIoMap& map = settings.config.gripper;
   std::int64_t deadline = monotonic_ns();
+  std::int64_t last_nudge_log_ns = 0;
+  std::uint64_t nudges_unlogged = 0;
   while (running.load()) {
     deadline += period;
     sleep_until_ns(deadline);
@@ -181,7 +183,18 @@ void SimCellServer::Impl::world_loop() {
     modbus.set_discrete_input(map.input_part_present, out.inputs.part_present);
     modbus.set_input_register(map.register_vacuum_mbar,
                               static_cast<std::uint16_t>(std::clamp(std::lround(out.inputs.vacuum_mbar), 0L, 65535L)));
-    for (const WorldEvent& e : out.events) spdlog::info("{}", event_text(e));
+    for (const WorldEvent& e : out.events) {
+      // A tool grazing a pellet nudges it every step; one line per 200 ms says enough.
+      if (e.kind == WorldEventKind::nudged) {
+        ++nudges_unlogged;
+        if (now - last_nudge_log_ns < 200'000'000) continue;
+        spdlog::info("{} [{} nudge events since the last line]", event_text(e), nudges_unlogged);
+        nudges_unlogged = 0;
+        last_nudge_log_ns = now;
+        continue;
+      }
+      spdlog::info("{}", event_text(e));
+    }
     for (const FaultSpec& f : out.applied) spdlog::warn("fault: {} (line {})", describe(f), f.line);
     for (const FaultSpec& f : out.device_faults) apply_device_fault(f);
   }

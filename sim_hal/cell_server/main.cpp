@@ -102,10 +102,10 @@ int run(const SimArgs& args) {
   spdlog::info("pelletcell-sim: {} received, stopping", received == SIGTERM ? "SIGTERM" : "SIGINT");
   server.stop();
   const SimCellStats s = server.stats();
-  spdlog::info("pelletcell-sim: {} steps ({} overruns), {} profiles captured, {} missed, {} gapped, {} RSI sessions, "
-               "{} faults applied",
-               s.world_steps, s.step_overruns, s.profiles_captured, s.profiles_missed, s.profiles_gapped, s.rsi_sessions,
-               s.faults_applied);
+  spdlog::info("pelletcell-sim: {} steps ({} overruns), {} profiles captured, {} missed, {} gapped ({:.0f} us CPU per "
+               "profile), {} RSI sessions, {} faults applied",
+               s.world_steps, s.step_overruns, s.profiles_captured, s.profiles_missed, s.profiles_gapped,
+               s.capture_cpu_us_mean, s.rsi_sessions, s.faults_applied);
   return 0;
 }
 
