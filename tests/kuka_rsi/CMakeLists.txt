@@ -8,3 +8,10 @@ pelletcell_test(NAME test_kuka_rsi_link LABEL integration TIMEOUT 300
 pelletcell_test(NAME test_kuka_rsi_no_allocation LABEL integration TIMEOUT 120
   SOURCES test_no_allocation.cpp
   LIBS hal_kuka_rsi sim_robot)
+# pelletctl rsi-move / rsi-config run as processes (the command-line contract).
+pelletcell_test(NAME test_kuka_rsi_cli LABEL integration TIMEOUT 180
+  SOURCES test_cli.cpp
+  LIBS hal_kuka_rsi sim_robot core_config nlohmann_json::nlohmann_json)
+if(TARGET pelletctl)
+  add_dependencies(test_kuka_rsi_cli pelletctl)
+endif()
