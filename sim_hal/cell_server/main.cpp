@@ -57,6 +57,14 @@ std::vector<FaultSpec> load_faults(const SimArgs& args) {
 }
 
 int run(const SimArgs& args) {
+  // Blocked before any thread exists, so every thread inherits it and only sigwait below sees the
+  // signals; one that comes while the pile settles waits there and ends the run cleanly.
+  sigset_t signals;
+  sigemptyset(&signals);
+  sigaddset(&signals, SIGTERM);
+  sigaddset(&signals, SIGINT);
+  pthread_sigmask(SIG_BLOCK, &signals, nullptr);
+
   const CellConfig config = load_cell_config(args.config_path);
   Scene pile;
   std::uint64_t seed = args.seed.value_or(1);
@@ -78,13 +86,6 @@ int run(const SimArgs& args) {
   }
   settings.truth_path = args.truth_path;
   settings.rsi_restart_ms = args.rsi_restart_ms;
-
-  // Every thread inherits the blocked signals; only sigwait below sees them.
-  sigset_t signals;
-  sigemptyset(&signals);
-  sigaddset(&signals, SIGTERM);
-  sigaddset(&signals, SIGINT);
-  pthread_sigmask(SIG_BLOCK, &signals, nullptr);
 
   SimCellServer server(std::move(settings));
   try {
