@@ -40,7 +40,7 @@ struct ProfileStreamServer::Impl {
   std::deque<std::vector<std::uint8_t>> queue;
   bool streaming = false;
   std::uint64_t next_sequence = 0;
-  std::atomic<std::uint64_t> published{0}, dropped{0}, sent{0}, accepted{0}, bad_commands{0};
+  std::atomic<std::uint64_t> published{0}, dropped{0}, sent{0}, accepted{0}, bad_commands{0}, rejected{0};
 
   // Poll thread only.
   UniqueFd client;
@@ -122,7 +122,13 @@ void ProfileStreamServer::publish(const Profile& profile) {
       return;
     }
   }
-  std::vector<std::uint8_t> frame = scanner::encode_frame(profile, s.mode, sequence);
+  std::vector<std::uint8_t> frame;
+  try {
+    frame = scanner::encode_frame(profile, s.mode, sequence);
+  } catch (const ProtocolError&) {
+    ++s.rejected;  // a malformed profile must not take the capture thread down
+    return;
+  }
   {
     std::lock_guard lock(s.mutex);
     if (!s.streaming) return;
@@ -141,6 +147,7 @@ std::uint64_t ProfileStreamServer::dropped() const { return impl_->dropped; }
 std::uint64_t ProfileStreamServer::sent() const { return impl_->sent; }
 std::uint64_t ProfileStreamServer::clients_accepted() const { return impl_->accepted; }
 std::uint64_t ProfileStreamServer::bad_commands() const { return impl_->bad_commands; }
+std::uint64_t ProfileStreamServer::rejected() const { return impl_->rejected; }
 ProfileTransferMode ProfileStreamServer::mode() const { return impl_->mode; }
 
 std::size_t ProfileStreamServer::queued() const {

@@ -1,8 +1,9 @@
 #pragma once
 // The simulated scanner's side of the profile stream (wire format: hal/llt_scanner/profile_stream.h).
 // One TCP listener with its own poll thread; one streaming client at a time (a new connection
-// replaces the old one). publish() never blocks: frames go through a bounded queue to the
-// thread, and a full queue drops the frame (counted).
+// replaces the old one). publish() never blocks and never throws: frames go through a bounded
+// queue to the thread, a full queue drops the frame (counted), a malformed profile is rejected
+// (counted).
 #include <cstddef>
 #include <cstdint>
 #include <memory>
@@ -37,6 +38,8 @@ class ProfileStreamServer {
   std::uint64_t sent() const;            // frames completely written to a client
   std::uint64_t clients_accepted() const;
   std::uint64_t bad_commands() const;    // client lines that were not START/STOP (client dropped)
+  std::uint64_t rejected() const;        // profiles publish() could not encode (x/z sizes differ,
+                                         // too few or too many points, counter beyond 24 bits)
   std::size_t queued() const;            // frames waiting now (<= queue_capacity)
   ProfileTransferMode mode() const;
 

@@ -6,3 +6,9 @@ if(TARGET sim_scanner_stream)
     SOURCES test_stream_loopback.cpp test_stream_faults.cpp
     LIBS hal_llt_scanner sim_scanner_stream)
 endif()
+if(TARGET sim_scanner_stream AND TARGET pelletctl)
+  pelletcell_test(NAME test_scan_record_cli LABEL integration TIMEOUT 120
+    SOURCES test_scan_record_cli.cpp
+    LIBS hal_llt_scanner sim_scanner_stream nlohmann_json::nlohmann_json)
+  add_dependencies(test_scan_record_cli pelletctl)
+endif()

@@ -138,3 +138,21 @@ TEST_CASE("a server sending garbage: bad frames counted, reconnect, never a cras
                                                            ProfileTransferMode::partial_xz)));
   }
 }
+
+TEST_CASE("a malformed profile is rejected by publish, not thrown into the capture thread", "[faults]") {
+  ProfileStreamServer server("127.0.0.1", 0);
+  server.start();
+  auto source = make_profile_source(test::sim_settings(server.port()));
+  source->activate();
+  source->start_acquisition();
+  REQUIRE(wait_until([&] { return server.streaming(); }));
+  Profile uneven = test::synthetic_profile(1, 64, 1);
+  uneven.z_raw.pop_back();
+  Profile wide_counter = test::synthetic_profile(2, 64, 1u << 24);
+  CHECK_NOTHROW(server.publish(uneven));
+  CHECK_NOTHROW(server.publish(wide_counter));
+  CHECK(server.rejected() == 2);
+  server.publish(test::synthetic_profile(3, 64, 3));
+  REQUIRE(wait_until([&] { return source->status().profiles == 1; }));
+  CHECK(source->status().frames_bad == 0);
+}
