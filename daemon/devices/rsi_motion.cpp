@@ -237,6 +237,7 @@ struct RsiMotion::Impl {
       std::lock_guard lock(mutex);
       CorrectionStreamer* streamer = current_locked(session);
       if (!streamer) throw DeviceError("the RSI session restarted before the move began");
+      if (moving) throw Error("rsi motion: another move is in progress (one caller moves the robot)");
       try {
         trajectory = plan(streamer->rest_pose());
         validate_target(trajectory.goal_pose(), streamer->rsi_start_pose(), limits);

@@ -23,10 +23,10 @@ using namespace devices_test;
 
 namespace {
 
-// The robot is the client on the RSI link, so the daemon's port must be known before either
-// starts: ask the kernel for a free one.
-std::uint16_t free_udp_port() {
-  const int fd = ::socket(AF_INET, SOCK_DGRAM, 0);
+// A port nobody listens on, from the kernel. The robot is the client on the RSI link, so the
+// daemon's UDP port must be known before either starts; an unused TCP port is a dead scanner.
+std::uint16_t free_port(int type) {
+  const int fd = ::socket(AF_INET, type, 0);
   sockaddr_in address{};
   address.sin_family = AF_INET;
   address.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
@@ -68,8 +68,8 @@ sim::Scene known_scene(const CellConfig& cell) {
 
 // The simulated cell and the devices under test wired to it.
 struct CellRig {
-  CellRig() : cell(sim_cell()) {
-    const std::uint16_t rsi_port = free_udp_port();
+  explicit CellRig(bool scanner_reachable = true) : cell(sim_cell()) {
+    const std::uint16_t rsi_port = free_port(SOCK_DGRAM);
     sim::SimCellSettings settings = sim::settings_from(cell, known_scene(cell), 7);
     settings.rsi_port = rsi_port;
     settings.modbus_port = 0;
@@ -80,7 +80,7 @@ struct CellRig {
     sim->start();
     cell.robot.rsi_port = rsi_port;
     cell.gripper.port = sim->modbus_port();
-    cell.scanner.port = sim->scanner_port();
+    cell.scanner.port = scanner_reachable ? sim->scanner_port() : free_port(SOCK_STREAM);
     devices = make_cell_devices(cell, options);
     REQUIRE(wait_until([&] { return devices->status().rsi.driver.state == rsi::RsiState::active; }, 10.0));
   }
@@ -262,4 +262,17 @@ TEST_CASE("a recovery pass (tilted sensor) sees the same pellet tops") {
     CHECK(highest_band_median_z(near) == Approx(pellet.top_z).margin(0.3));
   }
   CHECK(rig.devices->status().scans == 1);
+}
+
+TEST_CASE("a scan without a reachable scanner is a DeviceError naming the scanner, and the robot still moves") {
+  CellRig rig(false);
+  try {
+    (void)rig.devices->scan_bin(0);
+    FAIL("a scan without profiles returned");
+  } catch (const DeviceError& e) {
+    CHECK_THAT(e.what(), Catch::Contains("scanner"));
+  }
+  CHECK(rig.devices->status().scanner.state != scanner::ScannerState::acquiring);
+  rig.devices->move_linear(cup_down_at({500, 0, 300}), 200);
+  CHECK(translation_distance_mm(rig.devices->tcp_pose(), cup_down_at({500, 0, 300})) <= 0.1);
 }
