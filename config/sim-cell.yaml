@@ -47,6 +47,7 @@ scanner:
   driver: sim                   # sim (the profile stream of pelletcell-sim), replay, llt
   address: 127.0.0.1            # profile source (sim: the pelletcell-sim process)
   port: 32001
+  time_offset_ms: -2.5          # measured on the simulated cell (docs/cell-devices.md)
 
 robot:
   rsi_listen_address: 127.0.0.1
@@ -68,6 +69,23 @@ robot:
   workspace: {x_min: 300, x_max: 800, y_min: -300, y_max: 300, z_min: 100, z_max: 700}
   home: {x: 500, y: 0, z: 500, a: 0, b: 0, c: 180}
   rsi_start: {x: 500, y: 0, z: 500, a: 0, b: 0, c: 180}
+  # Element names of the RSI XML, as the ETHERNET config on the controller declares them
+  # (`pelletctl rsi-config` writes that config from these). "" = not sent.
+  telegram:
+    rob_root: Rob
+    sen_root: Sen
+    actual_pose: RIst
+    setpoint_pose: RSol
+    actual_axes: AIPos
+    setpoint_axes: ASPos
+    external_axes: EIPos
+    delay: Delay
+    ipoc: IPOC
+    cart_correction: RKorr
+    axis_correction: ""         # e.g. AK or AKorr (A1..A6)
+    stop: Stop
+    message: EStr
+    digital_inputs: []          # e.g. [DiL], at most 8
 
 gripper:
   address: 127.0.0.1

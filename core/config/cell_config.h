@@ -49,10 +49,33 @@ struct ScannerSpec {
   std::string driver = "sim";
   std::string address = "127.0.0.1";
   std::uint16_t port = 32001;
+  // Added to every profile's time before the pose lookup: the lag between the robot's reported
+  // pose and the scanner's shutter that a timing calibration measures once per cell.
+  double time_offset_ms = 0;
 };
 
 struct WorkspaceBox {
   double x_min_mm = 0, y_min_mm = 0, z_min_mm = 0, x_max_mm = 0, y_max_mm = 0, z_max_mm = 0;
+};
+
+// robot.telegram: element names of the RSI XML telegrams, exactly as the controller's ETHERNET
+// config declares them (pelletctl rsi-config writes that config from these). The same fields as
+// rsi::RsiTelegramNames, which core cannot include; defaults are KUKA's names.
+struct RsiTelegramSpec {
+  std::string rob_root = "Rob";
+  std::string sen_root = "Sen";
+  std::string actual_pose = "RIst";
+  std::string setpoint_pose = "RSol";
+  std::string actual_axes = "AIPos";
+  std::string setpoint_axes = "ASPos";
+  std::string external_axes = "EIPos";
+  std::string delay = "Delay";
+  std::string ipoc = "IPOC";
+  std::string cart_correction = "RKorr";  // empty: not sent
+  std::string axis_correction;            // e.g. "AK"; empty: not sent
+  std::string stop = "Stop";              // empty: not sent
+  std::string message = "EStr";           // empty: not sent
+  std::vector<std::string> digital_inputs;  // e.g. {"DiL"}, at most 8
 };
 
 struct RobotSpec {
@@ -75,6 +98,7 @@ struct RobotSpec {
   WorkspaceBox workspace;
   KukaFrame home;                      // TCP home pose, base frame
   KukaFrame rsi_start;                 // pose at which RSI starts (corrections are relative to it)
+  RsiTelegramSpec telegram;
 };
 
 struct GripperIoMap {

@@ -6,6 +6,7 @@
 #include <cctype>
 #include <cmath>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace pelletcell::config_detail {
@@ -130,6 +131,48 @@ void check_robot_link(const RobotSpec& robot, const SourceMap& source) {
                                                  " must not exceed robot.rsi_timeout_cycles (" +
                                                  std::to_string(robot.rsi_timeout_cycles) +
                                                  "), or the controller gives up before we notice");
+  }
+}
+
+// The names go into the XML as element names and are matched exactly by the parser: each must
+// be an identifier, and no two elements of one telegram may share a name.
+void check_telegram_names(const RsiTelegramSpec& t, const SourceMap& source) {
+  using Named = std::pair<std::string, const std::string*>;
+  const std::vector<Named> names{{"rob_root", &t.rob_root},           {"sen_root", &t.sen_root},
+                                 {"actual_pose", &t.actual_pose},     {"setpoint_pose", &t.setpoint_pose},
+                                 {"actual_axes", &t.actual_axes},     {"setpoint_axes", &t.setpoint_axes},
+                                 {"external_axes", &t.external_axes}, {"delay", &t.delay},
+                                 {"ipoc", &t.ipoc},                   {"cart_correction", &t.cart_correction},
+                                 {"axis_correction", &t.axis_correction}, {"stop", &t.stop},
+                                 {"message", &t.message}};
+  // Built with += : gcc 12 warns (-Wrestrict, a false positive) on long operator+ chains here.
+  const auto refuse = [&](const std::string& key, const std::string& name, const std::string& why) {
+    std::string message = "'";
+    message += printable(name);
+    message += "' ";
+    message += why;
+    source.fail_at("robot.telegram." + key, message);
+  };
+  const std::string not_a_name = "must be 1 to 64 letters, digits or '_' (an XML element name)";
+  for (const auto& [key, name] : names) {
+    if (!name->empty() && !is_identifier(*name)) refuse(key, *name, not_a_name);
+  }
+  for (const auto& name : t.digital_inputs) {
+    if (!is_identifier(name)) refuse("digital_inputs", name, not_a_name);
+  }
+  // Elements of the robot's telegram, then of ours (IPOC is in both).
+  std::vector<Named> rob{names.begin() + 2, names.begin() + 9};
+  for (const auto& name : t.digital_inputs) rob.emplace_back("digital_inputs", &name);
+  std::vector<Named> sen{names[8], names[9], names[10], names[11], names[12]};
+  for (const std::vector<Named>* telegram : {&rob, &sen}) {
+    for (std::size_t i = 0; i < telegram->size(); ++i) {
+      for (std::size_t j = 0; j < i; ++j) {
+        const auto& [key, name] = (*telegram)[i];
+        if (!name->empty() && *name == *(*telegram)[j].second) {
+          refuse(key, *name, "is already the name of robot.telegram." + (*telegram)[j].first + " in the same telegram");
+        }
+      }
+    }
   }
 }
 
@@ -282,6 +325,7 @@ void check_cell_config(const CellConfig& config, const SourceMap& source) {
   check_bin_and_tubes(config, source);
   check_scanner(config.scanner, source);
   check_robot_link(config.robot, source);
+  check_telegram_names(config.robot.telegram, source);
   check_robot_limits(config.robot, source);
   check_reachability(config, source);
   check_gripper(config, source);

@@ -86,7 +86,7 @@ ScannerSpec read_scanner(MapReader& root) {
                            "z_max", "fan_half_angle", "detector_p_sensor", "max_incidence",
                            "noise_sigma", "outlier_probability", "clock_drift_ppm",
                            "clock_offset_s", "T_flange_sensor", "max_mount_deviation", "driver",
-                           "address", "port"});
+                           "address", "port", "time_offset_ms"});
   ScannerSpec out;
   out.model = section.text("model");
   out.points_per_profile = section.integer("points_per_profile", 2, 8192);
@@ -107,6 +107,7 @@ ScannerSpec read_scanner(MapReader& root) {
   out.driver = section.choice("driver", {"sim", "replay", "llt"});
   out.address = section.text("address");
   out.port = read_port(section, "port");
+  out.time_offset_ms = section.number("time_offset_ms", closed(-1000, 1000));
   return out;
 }
 
@@ -124,13 +125,36 @@ WorkspaceBox read_workspace(MapReader& robot) {
   return out;
 }
 
+RsiTelegramSpec read_telegram(MapReader& robot) {
+  MapReader section = robot.map(
+      "telegram", {"rob_root", "sen_root", "actual_pose", "setpoint_pose", "actual_axes", "setpoint_axes",
+                   "external_axes", "delay", "ipoc", "cart_correction", "axis_correction", "stop", "message",
+                   "digital_inputs"});
+  RsiTelegramSpec out;
+  out.rob_root = section.text("rob_root");
+  out.sen_root = section.text("sen_root");
+  out.actual_pose = section.text("actual_pose");
+  out.setpoint_pose = section.text("setpoint_pose");
+  out.actual_axes = section.text("actual_axes");
+  out.setpoint_axes = section.text("setpoint_axes");
+  out.external_axes = section.text("external_axes");
+  out.delay = section.text("delay");
+  out.ipoc = section.text("ipoc");
+  out.cart_correction = section.text_or_empty("cart_correction");
+  out.axis_correction = section.text_or_empty("axis_correction");
+  out.stop = section.text_or_empty("stop");
+  out.message = section.text_or_empty("message");
+  out.digital_inputs = section.text_list("digital_inputs", 8);
+  return out;
+}
+
 RobotSpec read_robot(MapReader& root) {
   MapReader section = root.map(
       "robot",
       {"rsi_listen_address", "rsi_port", "sentype", "cycle_ms", "link_lost_cycles",
        "rsi_timeout_cycles", "corrections", "max_speed_mm_s", "max_accel_mm_s2", "max_jerk_mm_s3",
        "max_angular_speed_deg_s", "max_angular_accel_deg_s2", "max_angular_jerk_deg_s3", "max_step",
-       "max_correction", "max_correction_angle", "workspace", "home", "rsi_start"});
+       "max_correction", "max_correction_angle", "workspace", "home", "rsi_start", "telegram"});
   RobotSpec out;
   out.rsi_listen_address = section.text("rsi_listen_address");
   out.rsi_port = read_port(section, "rsi_port");
@@ -151,6 +175,7 @@ RobotSpec read_robot(MapReader& root) {
   out.workspace = read_workspace(section);
   out.home = read_frame(section, "home");
   out.rsi_start = read_frame(section, "rsi_start");
+  out.telegram = read_telegram(section);
   return out;
 }
 

@@ -192,6 +192,31 @@ std::string MapReader::text(const std::string& key) {
   return found.value.Scalar();
 }
 
+std::string MapReader::text_or_empty(const std::string& key) {
+  const Entry& found = entry(key);
+  if (!found.value.IsScalar() || (found.value.Tag() != "?" && found.value.Tag() != "!")) {
+    fail(key, "expected a string (\"\" for none), got " + describe_node(found.value));
+  }
+  return found.value.Scalar();
+}
+
+std::vector<std::string> MapReader::text_list(const std::string& key, std::size_t max_items) {
+  const Entry& found = entry(key);
+  if (!found.value.IsSequence()) fail(key, "expected a list, got " + describe_node(found.value));
+  if (found.value.size() > max_items) {
+    fail(key, "has " + std::to_string(found.value.size()) + " items, at most " + std::to_string(max_items));
+  }
+  std::vector<std::string> items;
+  for (std::size_t i = 0; i < found.value.size(); ++i) {
+    const YAML::Node item = found.value[i];
+    if (!item.IsScalar() || (item.Tag() != "?" && item.Tag() != "!") || item.Scalar().empty()) {
+      fail(key, "item " + std::to_string(i) + " must be a non-empty string, got " + describe_node(item));
+    }
+    items.push_back(item.Scalar());
+  }
+  return items;
+}
+
 std::string MapReader::choice(const std::string& key, const std::vector<std::string>& options) {
   std::string value = text(key);
   if (std::find(options.begin(), options.end(), value) == options.end()) {

@@ -47,6 +47,8 @@ class MapReader {
   int integer(const std::string& key, long long lo, long long hi);
   bool boolean(const std::string& key);
   std::string text(const std::string& key);
+  std::string text_or_empty(const std::string& key);  // "" allowed (an explicit empty string)
+  std::vector<std::string> text_list(const std::string& key, std::size_t max_items);  // non-empty items
   std::string choice(const std::string& key, const std::vector<std::string>& options);
   MapReader map(const std::string& key, std::vector<std::string> allowed);
   std::vector<MapReader> list_of_maps(const std::string& key, std::size_t min_items,

@@ -34,6 +34,12 @@ struct Scanner {
   double deviation;
   std::string driver, address;
   std::uint16_t port;
+  double time_offset;
+};
+struct Telegram {
+  std::string rob_root, sen_root, actual_pose, setpoint_pose, actual_axes, setpoint_axes, external_axes,
+      delay, ipoc, cart_correction, axis_correction, stop, message;
+  std::vector<std::string> digital_inputs;
 };
 struct Robot {
   std::string address;
@@ -45,6 +51,7 @@ struct Robot {
       correction_angle;
   WorkspaceBox workspace;
   KukaFrame home, start;
+  Telegram telegram;
 };
 struct Gripper {
   std::string address;
@@ -107,6 +114,7 @@ TEST_CASE("the loader covers every field of CellConfig", "[config]") {
   PELLETCELL_EXPECT_FIELDS(ScannerSpec, mirror::Scanner);
   PELLETCELL_EXPECT_FIELDS(KukaFrame, mirror::Frame);
   PELLETCELL_EXPECT_FIELDS(WorkspaceBox, mirror::Workspace);
+  PELLETCELL_EXPECT_FIELDS(RsiTelegramSpec, mirror::Telegram);
   PELLETCELL_EXPECT_FIELDS(RobotSpec, mirror::Robot);
   PELLETCELL_EXPECT_FIELDS(GripperIoMap, mirror::Gripper);
   PELLETCELL_EXPECT_FIELDS(CameraSpec, mirror::Camera);
