@@ -4,3 +4,4 @@ add_library(hal_llt_scanner STATIC profile_stream.cpp socket_util.cpp profile_re
   sim_profile_source.cpp replay_profile_source.cpp)
 pelletcell_module(hal_llt_scanner)
 target_link_libraries(hal_llt_scanner PUBLIC core_scan core_config core_common Threads::Threads)
+add_subdirectory(fuzz)

@@ -2,9 +2,12 @@
 // payload round trip against the buffer codec, and a mutation loop over the header parser.
 #include <catch2/catch.hpp>
 
+#include <fstream>
+#include <iterator>
 #include <random>
 
 #include "core/common/error.h"
+#include "hal/llt_scanner/profile_recording.h"
 #include "hal/llt_scanner/profile_stream.h"
 #include "tests/llt_scanner/stream_rig.h"
 
@@ -113,4 +116,27 @@ TEST_CASE("client command lines", "[wire]") {
   CHECK_FALSE(parse_stream_command("").has_value());
   CHECK(transfer_mode_from_name("full") == ProfileTransferMode::full);
   CHECK_THROWS_AS(transfer_mode_from_name("xz"), ConfigError);
+}
+
+TEST_CASE("the fuzz seed corpus still parses as it was written", "[wire][fuzz]") {
+  const std::string dir = PELLETCELL_SOURCE_DIR "/hal/llt_scanner/fuzz/corpus/";
+  auto read = [&](const std::string& name) {
+    std::ifstream in(dir + name, std::ios::binary);
+    REQUIRE(in);
+    std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    return std::vector<std::uint8_t>(bytes.begin() + 1, bytes.end());  // byte 0 picks the parser
+  };
+  const auto frames = read("frames_partial_xz.bin");
+  const FrameHeader first = parse_frame_header(frames);
+  CHECK(first.points == 16);
+  const auto second_at = kFrameHeaderBytes + first.payload_bytes;
+  const Profile second = decode_frame_payload(
+      parse_frame_header(std::span(frames).subspan(second_at)),
+      std::span(frames).subspan(second_at + kFrameHeaderBytes));
+  CHECK(second.stamp.counter == 8);
+  CHECK(parse_frame_header(read("frame_full.bin")).mode == ProfileTransferMode::full);
+  const auto recording = parse_profile_recording(read("recording_partial_xz.bin"));
+  REQUIRE(recording.profiles.size() == 2);
+  CHECK(recording.profiles[1].host_receive_ns - recording.profiles[0].host_receive_ns == 2'000'000);
+  CHECK_THROWS_AS(parse_profile_recording(read("garbage.bin")), FileFormatError);
 }
