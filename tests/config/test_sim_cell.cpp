@@ -138,6 +138,7 @@ TEST_CASE("sim-cell.yaml scanner source, picking policy and daemon", "[config]")
   CHECK(config.scanner.driver == "sim");
   CHECK(config.scanner.address == "127.0.0.1");
   CHECK(config.scanner.port == 32001);
+  CHECK(config.scanner.time_offset_ms == -2.5);
   const PickingPolicy& p = config.picking;
   CHECK(p.scan_speed_mm_s == 100);
   CHECK(p.approach_distance_mm == 30);
