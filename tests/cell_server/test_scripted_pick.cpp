@@ -116,7 +116,7 @@ const Eigen::Vector3d kTube2(700, -12, 180);
 
 TEST_CASE("real drivers: a misplaced cup leaks, a sealed cup gives vacuum ok, the pellet lands in the aligned tube",
           "[cell_server][pick][integration]") {
-  Cell cell(7, "on inserted 1 modbus_down 300\n");
+  Cell cell(7, "on sealed 1 rsi_silence 200\non inserted 1 modbus_down 300\n");
   // The cup over the gap between the two pellets: no seal, the generator runs against a leak.
   CHECK_FALSE(cell.try_pick_at({500, 0, 116}));
   const auto open_cup = cell.gripper->status();
@@ -129,7 +129,12 @@ TEST_CASE("real drivers: a misplaced cup leaks, a sealed cup gives vacuum ok, th
   REQUIRE(cell.try_pick_at(kCap));
   CHECK(cell.wait_vacuum_ok(100ms));
   CHECK(cell.gripper->status().vacuum_mbar >= cell.config.gripper.vacuum_ok_mbar);
+  // The seal silenced the robot for 200 ms: the driver saw the link drop and come back within
+  // the same session (shorter than the RSI timeout), and the lift still works.
+  CHECK(test_wait([&] { return cell.arm.driver().status().counters.link_losses >= 1; }, 2s));
   cell.arm.move_cup(cup_at(kCap + Eigen::Vector3d(0, 0, 84)), kSlow);
+  CHECK(cell.arm.driver().session() == 1);
+  CHECK(cell.server->robot_counters().sessions == 1);
   cell.server->inspect([](const CellWorld& w) { CHECK(w.held_pellet() == 1); });
   CHECK(cell.gripper->status().part_present);
 
@@ -150,7 +155,7 @@ TEST_CASE("real drivers: a misplaced cup leaks, a sealed cup gives vacuum ok, th
 
   // The insertion triggered the scripted Modbus outage: the driver reconnects by itself.
   CHECK(test_wait([&] { return cell.gripper->status().connections >= 2 && cell.gripper->status().connected; }, 3s));
-  CHECK(cell.server->stats().faults_applied == 1);
+  CHECK(cell.server->stats().faults_applied == 2);
 
   // Loop program: after the daemon ends the session, a new one starts where the robot stands.
   const Eigen::Isometry3d T_base_flange_here = cell.arm.flange();
