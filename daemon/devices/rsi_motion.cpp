@@ -98,6 +98,7 @@ struct RsiMotion::Impl {
   RsiMotionCounters counters;
   bool moving = false;
   std::atomic<std::uint64_t> stop_generation{0};
+  std::atomic<std::int64_t> last_stop_ns{0};
 
   void session_loop() {
     while (!quit.load()) {
@@ -227,9 +228,19 @@ struct RsiMotion::Impl {
     }
   }
 
+  // The streamer's stop request is a flag taken at its next cycle, and it drops a pending
+  // trajectory too: a move right after stop_motion() waits until that cycle has surely passed.
+  void let_stop_settle() const {
+    const std::int64_t settle_ns = 3LL * settings.driver.cycle_ms * 1'000'000;
+    const std::int64_t now_ns = std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now().time_since_epoch()).count();
+    const std::int64_t since = now_ns - last_stop_ns.load();
+    if (since < settle_ns) std::this_thread::sleep_for(std::chrono::nanoseconds(settle_ns - since));
+  }
+
   // Plans (under the lock, from the rest pose of the live session), starts and follows one move.
   template <typename Plan>
   void move(Plan&& plan) {
+    let_stop_settle();
     const std::uint64_t session = wait_ready();
     const std::uint64_t generation = stop_generation.load();
     CartesianTrajectory trajectory;
@@ -362,6 +373,7 @@ Eigen::Isometry3d RsiMotion::rest_pose() {
 }
 
 void RsiMotion::stop_motion() noexcept {
+  impl_->last_stop_ns.store(std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now().time_since_epoch()).count());
   impl_->stop_generation.fetch_add(1);
   try {
     std::lock_guard lock(impl_->mutex);

@@ -30,6 +30,10 @@ class MarkingProbe : public pelletcell::rsi::RsiCycleHandler {
 };
 }  // namespace
 
+// These replacements pair malloc with free; gcc 12 inlines std::allocator's call to the
+// replaced operator new, assumes the standard one and warns about free() (a false positive).
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
 void* operator new(std::size_t size) {
   note_allocation();
   if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
@@ -45,6 +49,7 @@ void operator delete(void* p) noexcept { std::free(p); }
 void operator delete[](void* p) noexcept { std::free(p); }
 void operator delete(void* p, std::size_t) noexcept { std::free(p); }
 void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+#pragma GCC diagnostic pop
 
 using namespace devices_test;
 

@@ -83,6 +83,9 @@ TEST_CASE("stop_motion interrupts a move: MotionInterrupted, the robot decelerat
   CHECK(rig.sim_robot->counters().clamped_cycles == 0);
   rig.motion.move_linear(flange(500, 0, 480), 200);  // the next move starts from where it stopped
   check_at(rig, flange(500, 0, 480));
+  rig.motion.stop_motion();  // a stop at rest is not carried over into the next move
+  rig.motion.move_linear(flange(510, 5, 480), 200);
+  check_at(rig, flange(510, 5, 480));
 }
 
 TEST_CASE("a new RSI session at a new pose is survived: the next move re-bases on it") {
