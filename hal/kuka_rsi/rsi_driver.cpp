@@ -45,7 +45,27 @@ RsiDriverSettings settings_from(const RobotSpec& robot) {
   s.link_lost_cycles = robot.link_lost_cycles;
   s.rsi_timeout_cycles = robot.rsi_timeout_cycles;
   s.format.sentype = robot.sentype;
+  s.names = telegram_names_from(robot.telegram);
   return s;
+}
+
+RsiTelegramNames telegram_names_from(const RsiTelegramSpec& spec) {
+  RsiTelegramNames names;
+  names.rob_root = spec.rob_root;
+  names.sen_root = spec.sen_root;
+  names.actual_pose = spec.actual_pose;
+  names.setpoint_pose = spec.setpoint_pose;
+  names.actual_axes = spec.actual_axes;
+  names.setpoint_axes = spec.setpoint_axes;
+  names.external_axes = spec.external_axes;
+  names.delay = spec.delay;
+  names.ipoc = spec.ipoc;
+  names.cart_correction = spec.cart_correction;
+  names.axis_correction = spec.axis_correction;
+  names.stop = spec.stop;
+  names.message = spec.message;
+  names.digital_inputs = spec.digital_inputs;
+  return names;
 }
 
 void RsiDriver::Impl::close_socket() {

@@ -45,7 +45,9 @@ struct RsiDriverSettings {
   std::size_t command_queue_size = 4096;
 };
 
+// From the cell config (robot.*, robot.telegram names); the rest keeps the defaults above.
 RsiDriverSettings settings_from(const RobotSpec& robot);
+RsiTelegramNames telegram_names_from(const RsiTelegramSpec& spec);
 
 enum class RsiState : std::uint8_t { unconfigured, inactive, waiting_for_robot, active, link_lost, faulted };
 enum class RsiFault : std::uint8_t { none, rsi_timeout, handler, socket };

@@ -45,10 +45,10 @@ fs::path scratch(const std::string& name) {
   return dir;
 }
 
-Run pelletctl(const std::string& arguments, const std::string& name) {
+Run pelletctl(const std::string& arguments, const std::string& name, const std::string& environment = "") {
   const fs::path dir = scratch(name);
   const std::string command =
-      kPelletctl + " " + arguments + " > " + (dir / "out").string() + " 2> " + (dir / "err").string();
+      environment + " " + kPelletctl + " " + arguments + " > " + (dir / "out").string() + " 2> " + (dir / "err").string();
   const int status = std::system(command.c_str());
   Run run{WIFEXITED(status) ? WEXITSTATUS(status) : -1, slurp(dir / "out"), slurp(dir / "err")};
   fs::remove_all(dir);
@@ -165,5 +165,33 @@ TEST_CASE("rsi-config writes an ETHERNET config and a KRL program that agree wit
   }
   CHECK(saw_correction);
   CHECK_THAT(slurp(dir / "pelletcell_rsi.src"), Catch::Contains("#IPO_FAST"));
+  fs::remove_all(dir);
+}
+
+TEST_CASE("rsi-config writes the element names of the cell config") {
+  if (!fs::exists(kPelletctl)) FAIL("pelletctl is not built: " << kPelletctl);
+  const fs::path dir = scratch("names");
+  std::string cell = slurp(PELLETCELL_SOURCE_DIR "/config/sim-cell.yaml");
+  for (const auto& [from, to] : {std::pair<std::string, std::string>{"cart_correction: RKorr", "cart_correction: Korr"},
+                                 {"digital_inputs: []", "digital_inputs: [DiL]"}}) {
+    const auto at = cell.find(from);
+    REQUIRE(at != std::string::npos);
+    cell.replace(at, from.size(), to);
+  }
+  std::ofstream(dir / "cell.yaml") << cell;
+  const Run run = pelletctl("rsi-config --sentype ImFree --ip 127.0.0.1 --port 49152 -o " + (dir / "out").string(),
+                            "names-run", "PELLETCELL_CONFIG=" + (dir / "cell.yaml").string());
+  INFO("stderr: " << run.err);
+  REQUIRE(run.exit_code == 0);
+  const auto config = parse_ethernet_config(slurp(dir / "out" / "pelletcell_rsi.xml"));
+  bool korr = false, rkorr = false, dil = false;
+  for (const auto& e : config.receive) {
+    korr = korr || e.tag == "Korr.X";
+    rkorr = rkorr || e.tag.rfind("RKorr", 0) == 0;
+  }
+  for (const auto& e : config.send) dil = dil || e.tag == "DiL";
+  CHECK(korr);
+  CHECK_FALSE(rkorr);
+  CHECK(dil);
   fs::remove_all(dir);
 }

@@ -8,6 +8,7 @@
 
 #include "core/common/error.h"
 #include "hal/kuka_rsi/rsi_controller_config.h"
+#include "hal/kuka_rsi/rsi_driver.h"
 
 using namespace pelletcell;
 using namespace pelletcell::rsi;
@@ -139,4 +140,59 @@ TEST_CASE("a malformed ETHERNET config is a FileFormatError") {
                                         "<ONLYSEND>FALSE</ONLYSEND></CONFIG><SEND><ELEMENTS><ELEMENT TYPE=\"x\"/>"
                                         "</ELEMENTS></SEND><RECEIVE></RECEIVE></ROOT>"),
                   FileFormatError);
+}
+
+TEST_CASE("the driver settings take every telegram name from the cell config") {
+  RobotSpec robot;
+  auto& t = robot.telegram;
+  t = {"Rb", "Sn", "Pact", "Pset", "Jact", "Jset", "Ext", "Dly", "Stamp", "Korr", "AK", "Halt", "Msg", {"DiL", "Digin"}};
+  const RsiTelegramNames n = settings_from(robot).names;
+  CHECK(n.rob_root == "Rb");
+  CHECK(n.sen_root == "Sn");
+  CHECK(n.actual_pose == "Pact");
+  CHECK(n.setpoint_pose == "Pset");
+  CHECK(n.actual_axes == "Jact");
+  CHECK(n.setpoint_axes == "Jset");
+  CHECK(n.external_axes == "Ext");
+  CHECK(n.delay == "Dly");
+  CHECK(n.ipoc == "Stamp");
+  CHECK(n.cart_correction == "Korr");
+  CHECK(n.axis_correction == "AK");
+  CHECK(n.stop == "Halt");
+  CHECK(n.message == "Msg");
+  CHECK(n.digital_inputs == std::vector<std::string>{"DiL", "Digin"});
+
+  // With them, the generated controller config declares exactly the elements the driver reads
+  // and writes, and a telegram in these names parses (KUKA's names no longer do).
+  ControllerConfigSettings s;
+  s.names = n;
+  const EthernetConfig config = parse_ethernet_config(ethernet_config_xml(s));
+  const std::set<std::string> readable{n.actual_pose, n.setpoint_pose, n.actual_axes, n.setpoint_axes, n.delay,
+                                       "DiL", "Digin"};
+  for (const auto& e : config.send) CHECK(readable.count(send_tag_element(e.tag)) == 1);
+  SenFields fields;
+  fields.ipoc_text = "4242";
+  std::array<char, 2048> reply{};
+  const std::size_t reply_size = write_sen(reply, fields, n, SenFormat{});
+  REQUIRE(reply_size > 0);
+  const std::string sen(reply.data(), reply_size);
+  std::set<std::string> receive;
+  for (const auto& e : config.receive) receive.insert(e.tag);
+  CHECK(emitted_tags(sen, n) == receive);
+
+  RobTelegram written;
+  written.has_actual_pose = written.has_delay = written.has_ipoc = true;
+  written.actual_pose = {1, 2, 3, 4, 5, 6};
+  written.delay = 2;
+  written.ipoc = 4242;
+  std::array<char, 4096> buffer{};
+  const std::size_t size = write_rob(buffer, written, n, RobFormat{});
+  REQUIRE(size > 0);
+  const std::string_view text(buffer.data(), size);
+  RobTelegram rob;
+  REQUIRE(parse_rob(text, n, rob).ok());
+  CHECK(rob.actual_pose[2] == 3.0);
+  CHECK(rob.delay == 2);
+  CHECK(rob.ipoc == 4242u);
+  CHECK_FALSE(parse_rob(text, RsiTelegramNames{}, rob).ok());
 }

@@ -2,12 +2,15 @@
 // Writes the controller side of the RSI link, generated from the same names the driver uses:
 // DIR/pelletcell_rsi.xml (ETHERNET object config: SEND / RECEIVE lists, HOLDON="1") and
 // DIR/pelletcell_rsi.src (KRL: RSI_CREATE, RSI_ON(#ABSOLUTE, #IPO_FAST or #IPO), RSI_MOVECORR).
-// Prints the paths written, one a line.
+// Prints the paths written, one a line. Element names (robot.telegram), the ETHERNET Timeout
+// and #ABSOLUTE / #RELATIVE come from the cell config (default_config_path()), as for rsi-move.
 #include <filesystem>
 #include <fstream>
 #include <iostream>
 
 #include "core/common/error.h"
+#include "core/config/config_loader.h"
+#include "hal/kuka_rsi/rsi_driver.h"
 #include "hal/kuka_rsi/rsi_controller_config.h"
 #include "tools/pelletctl/args.h"
 #include "tools/pelletctl/command.h"
@@ -26,6 +29,10 @@ int run(std::span<const std::string> raw) {
   const Args args(raw, {"--sentype", "--ip", "--port", "--cycle", "-o"}, {});
   if (!args.positional().empty()) throw UsageError("unexpected argument '" + args.positional().front() + "'");
   rsi::ControllerConfigSettings settings;
+  const CellConfig cell = load_cell_config(default_config_path());
+  settings.names = rsi::telegram_names_from(cell.robot.telegram);
+  settings.timeout_cycles = cell.robot.rsi_timeout_cycles;
+  settings.absolute = cell.robot.absolute_corrections;
   settings.sentype = args.require("--sentype");
   settings.sensor_ip = args.require("--ip");
   const long port = parse_int(args.require("--port"), "--port");
