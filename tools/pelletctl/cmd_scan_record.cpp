@@ -23,7 +23,7 @@ namespace {
 
 struct Summary {
   std::size_t profiles = 0;
-  std::uint64_t lost = 0, frames_bad = 0, dropped = 0;
+  std::uint64_t lost = 0, frames_bad = 0, dropped = 0, sequence_gaps = 0;
   double span_s = 0;
   ProfileTransferMode mode = ProfileTransferMode::partial_xz;
 };
@@ -47,16 +47,16 @@ void print(const Summary& s, const std::string& path, bool json) {
   if (json) {
     std::snprintf(line, sizeof line,
                   "{\"path\":\"%s\",\"mode\":\"%s\",\"profiles\":%zu,\"lost\":%llu,\"frames_bad\":%llu,"
-                  "\"dropped\":%llu,\"span_s\":%.3f,\"rate_hz\":%.1f}\n",
+                  "\"dropped\":%llu,\"sequence_gaps\":%llu,\"span_s\":%.3f,\"rate_hz\":%.1f}\n",
                   path.c_str(), scanner::to_string(s.mode), s.profiles, static_cast<unsigned long long>(s.lost),
                   static_cast<unsigned long long>(s.frames_bad), static_cast<unsigned long long>(s.dropped),
-                  s.span_s, rate);
+                  static_cast<unsigned long long>(s.sequence_gaps), s.span_s, rate);
   } else {
     std::snprintf(line, sizeof line,
-                  "%s: %zu profiles (%s), lost %llu, bad frames %llu, dropped %llu, %.3f s, %.1f Hz\n",
+                  "%s: %zu profiles (%s), lost %llu, bad frames %llu, dropped %llu, server skipped %llu, %.3f s, %.1f Hz\n",
                   path.c_str(), s.profiles, scanner::to_string(s.mode), static_cast<unsigned long long>(s.lost),
                   static_cast<unsigned long long>(s.frames_bad), static_cast<unsigned long long>(s.dropped),
-                  s.span_s, rate);
+                  static_cast<unsigned long long>(s.sequence_gaps), s.span_s, rate);
   }
   std::cout << line;
 }
@@ -121,6 +121,7 @@ int record(const Args& args) {
   Summary summary = summarise(profiles, mode);
   summary.frames_bad = status.frames_bad;
   summary.dropped = status.dropped;
+  summary.sequence_gaps = status.sequence_gaps;
   print(summary, out, args.has("--json"));
   return kExitOk;
 }
