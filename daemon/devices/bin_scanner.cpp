@@ -3,6 +3,7 @@
 #include <spdlog/spdlog.h>
 
 #include <chrono>
+#include <cmath>
 #include <thread>
 
 #include "core/common/error.h"
@@ -22,7 +23,8 @@ constexpr std::int64_t kPoseMarginNs = 50'000'000;
 BinScanner::BinScanner(const CellConfig& config, const BinScanSettings& settings, RsiMotion& motion,
                        scanner::ProfileSource& source)
     : config_(config), settings_(settings), options_(assembly_options_from_config(config)), motion_(motion), source_(source) {
-  options_.time_offset_ns += settings.time_offset_ns;
+  // Set, not added: scanner.time_offset_ms is the cell's one timing calibration.
+  options_.time_offset_ns = std::llround(config.scanner.time_offset_ms * 1e6) + settings.time_offset_ns;
 }
 
 RawScan BinScanner::record(int pass, bool reverse) {

@@ -15,8 +15,8 @@
 namespace pelletcell::devices {
 
 struct BinScanSettings {
-  // Added to the assembly's time offset: the residual between the profile stamps and the RSI
-  // receipt stamps (docs/cell-devices.md has the figure measured on the simulated cell).
+  // Added to scanner.time_offset_ms (the cell's calibrated lag between the RSI pose stamps and
+  // the profile stamps; docs/cell-devices.md has the figure measured on the simulated cell).
   std::int64_t time_offset_ns = 0;
   double approach_speed_mm_s = 0;  // to the run-up start; 0: robot.max_speed_mm_s
   double acquire_wait_ms = 1000;   // the source must be acquiring within this

@@ -26,8 +26,8 @@ struct DevicesOptions {
   bool activate = true;   // make_cell_devices() activates too
   bool realtime = true;   // SCHED_FIFO + mlockall for the RSI thread (a warning when not permitted)
   int rsi_cpu = -1;       // pin the RSI thread; -1: no pinning
-  // Residual timing offset between profile and RSI stamps, added to the scan assembly (ms).
-  // Proposed config key: scanner.time_offset_ms (docs/cell-devices.md).
+  // Extra timing offset for the scan assembly (ms), on top of scanner.time_offset_ms (which is
+  // the cell's calibration; this is for trying another value without editing the cell file).
   double scan_time_offset_ms = 0;
   double goal_tolerance_mm = 0.1;
   double goal_tolerance_deg = 0.05;

@@ -230,16 +230,18 @@ TEST_CASE("timing residual between profile and RSI stamps: forward and reverse s
   const double bias_mm = 0.5 * (fwd + rev);
   const auto correction_ns = -std::llround(residual_ms * 1e6);
   const double fwd_after = disc_error(forward, correction_ns), rev_after = disc_error(reverse, correction_ns);
-  std::printf("scan timing at %.0f mm/s: disc x error forward %+.3f mm, reverse %+.3f mm -> residual %+.3f ms, "
-              "bias %+.3f mm; with time offset %+.3f ms: forward %+.3f, reverse %+.3f mm\n",
-              v, fwd, rev, residual_ms, bias_mm, -residual_ms, fwd_after, rev_after);
+  std::printf("scan timing at %.0f mm/s, scanner.time_offset_ms %+.2f: disc x error forward %+.3f mm, reverse %+.3f mm "
+              "-> residual %+.3f ms, bias %+.3f mm; corrected by %+.3f ms: forward %+.3f, reverse %+.3f mm\n",
+              v, rig.cell.scanner.time_offset_ms, fwd, rev, residual_ms, bias_mm, -residual_ms, fwd_after, rev_after);
+  // The cell's calibration leaves only the per-sweep phase noise of the sim (+-1 ms, see below).
+  CHECK(std::abs(residual_ms) < 1.5);
   CHECK(std::abs(fwd_after - rev_after) < 0.05);
   // Not zero: each sweep has its own phase between the sim's 2 ms capture and 4 ms robot ticks
   // (the capture takes the pose of the last tick), worth up to +-1 ms, +-0.1 mm at 100 mm/s.
   CHECK(std::abs(bias_mm) < 0.2);
 }
 
-TEST_CASE("DevicesOptions.scan_time_offset_ms reaches the scan assembly") {
+TEST_CASE("scanner.time_offset_ms plus DevicesOptions.scan_time_offset_ms reach the scan assembly") {
   const CellConfig cell = sim_cell();
   DevicesOptions options;
   options.activate = false;
@@ -248,7 +250,7 @@ TEST_CASE("DevicesOptions.scan_time_offset_ms reaches the scan assembly") {
   offline.robot.rsi_port = 0;
   auto devices = make_cell_devices(offline, options);
   CHECK(devices->scanner().assembly_options().time_offset_ns ==
-        assembly_options_from_config(cell).time_offset_ns - 3'250'000);
+        std::llround(cell.scanner.time_offset_ms * 1e6) - 3'250'000);
   CHECK(devices->status().state == DevicesState::inactive);
   CHECK_THROWS_AS(devices->move_linear(cup_down_at({500, 0, 300}), 100), DeviceError);
 }
