@@ -3,6 +3,9 @@
 //   [--duration S] [--realtime] [--cpu N] [--spin-us US]
 // Runs one simulated RSI session until SIGINT/SIGTERM, --duration or a controller-side stop,
 // then prints its counters as one JSON object. Exit 0 when stopped by us, 1 on a robot fault.
+#include <sys/mman.h>
+
+#include <cerrno>
 #include <charconv>
 #include <csignal>
 #include <cstdio>
@@ -106,6 +109,10 @@ int main(int argc, char** argv) {
     if (!have_sensor) return usage("--sensor is required");
     std::signal(SIGINT, on_signal);
     std::signal(SIGTERM, on_signal);
+    // Like the driver: lock every page, or say why not (the robot thread checks SCHED_FIFO itself).
+    if (config.realtime && mlockall(MCL_CURRENT | MCL_FUTURE) != 0) {
+      std::cerr << "pelletcell-sim-robot: mlockall failed (" << std::strerror(errno) << "); pages may fault\n";
+    }
     SimRobot robot(config);
     robot.start();
     const auto started = std::chrono::steady_clock::now();
@@ -120,13 +127,14 @@ int main(int argc, char** argv) {
         "{\"stop_reason\":\"%s\",\"cycles\":%llu,\"good_replies\":%llu,\"late_cycles\":%llu,"
         "\"stale_replies\":%llu,\"bad_replies\":%llu,\"max_delay\":%lld,\"tick_overruns\":%llu,"
         "\"late_robot_late\":%llu,\"late_robot_on_time\":%llu,\"max_send_lateness_us\":%.0f,"
+        "\"realtime_scheduling\":%s,"
         "\"tcp\":[%.4f,%.4f,%.4f,%.4f,%.4f,%.4f]}\n",
         to_string(c.stop_reason), static_cast<unsigned long long>(c.cycles),
         static_cast<unsigned long long>(c.good_replies), static_cast<unsigned long long>(c.late_cycles),
         static_cast<unsigned long long>(c.stale_replies), static_cast<unsigned long long>(c.bad_replies),
         static_cast<long long>(c.max_delay), static_cast<unsigned long long>(c.tick_overruns),
         static_cast<unsigned long long>(c.late_robot_late), static_cast<unsigned long long>(c.late_robot_on_time),
-        c.max_send_lateness_us, pose.x_mm,
+        c.max_send_lateness_us, c.realtime_scheduling ? "true" : "false", pose.x_mm,
         pose.y_mm, pose.z_mm, pose.a_deg, pose.b_deg, pose.c_deg);
     return c.stop_reason == SimStopReason::stopped_by_caller ? 0 : 1;
   } catch (const std::exception& e) {
