@@ -1,7 +1,8 @@
 #pragma once
 // Where the daemon gets laser profiles from: pelletcell-sim's profile stream ("sim"), a recorded
 // file ("replay") or a real scanCONTROL ("llt", needs Micro-Epsilon's SDK: not available here).
-// A slow device: each source has its own thread; never call it from the RSI thread.
+// A slow device: the sim source has its own thread (the replay source needs none); every method
+// is thread-safe; never call one from the RSI thread.
 #include <cstddef>
 #include <cstdint>
 #include <memory>
