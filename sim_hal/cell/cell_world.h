@@ -94,6 +94,10 @@ class CellWorld {
   // Pellets in the bin. Exposure is recomputed here, on the first read after the pile changed
   // (~3 ms for 60 pellets), not in step(), so a nudge does not stall a 4 ms cycle.
   const Scene& pile() const;
+  // The solids of the pellets in the bin and their count, without that exposure update: cheap
+  // enough for the scanner's 500 Hz capture and the truth file.
+  std::vector<Cylinder> pile_solids() const { return pellet_cylinders(pile_); }
+  int pellets_in_bin() const { return static_cast<int>(pile_.pellets.size()); }
   int tube_count() const { return static_cast<int>(tubes_.size()); }
   const TubeState& tube(int index) const;      // throws LimitError for a bad index
   const std::vector<int>& lost_pellets() const { return lost_; }

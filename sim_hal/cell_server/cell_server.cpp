@@ -224,7 +224,6 @@ void SimCellServer::Impl::apply_device_fault(const FaultSpec& fault) {
 // sensor clock move on (skip_profiles), nothing is sent for it, and it is counted.
 void SimCellServer::Impl::capture_loop() {
   const std::int64_t period = scanner.profile_period_ns();
-  std::uint64_t cached_version = ~0ULL;
   ScanWorld scan;
   bool was_streaming = false;
   std::int64_t deadline = 0;
@@ -256,14 +255,7 @@ void SimCellServer::Impl::capture_loop() {
     const std::int64_t cpu_before = thread_cpu_ns();
     {
       std::lock_guard lock(world_mutex);
-      if (stepper.pile_version() != cached_version) {
-        scan = stepper.scan_world();  // recomputes exposure after a change: a few ms, once
-        cached_version = stepper.pile_version();
-      } else {
-        const std::size_t in_bin = stepper.world().pile().pellets.size();
-        scan.pellets.resize(in_bin);
-        if (const auto held = stepper.world().held_pose()) scan.pellets.push_back(*held);
-      }
+      scan = stepper.scan_world();  // the pile as it is now, plus the pellet on the cup
     }
     const Eigen::Isometry3d T_base_sensor = to_isometry(robot.tcp_pose()) * T_flange_sensor;
     try {

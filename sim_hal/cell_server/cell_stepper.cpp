@@ -26,7 +26,7 @@ CellStepper::CellStepper(Scene pile, const CellConfig& config, std::uint64_t see
       world_(std::move(pile), config, cell_world_options(config), seed),
       faults_(std::move(faults)),
       fault_done_(faults_.size(), false) {
-  pellets_initial_ = static_cast<int>(world_.pile().pellets.size());
+  pellets_initial_ = world_.pellets_in_bin();
 }
 
 StepOutcome CellStepper::step(std::int64_t t_ns, const Eigen::Isometry3d& T_base_flange, bool vacuum_on,
@@ -44,7 +44,6 @@ StepOutcome CellStepper::step(std::int64_t t_ns, const Eigen::Isometry3d& T_base
     ++event_counts_[static_cast<std::size_t>(e.kind)];
     if (changes_pile(e.kind)) out.pile_changed = true;
   }
-  if (out.pile_changed) ++pile_version_;
   collect_due_faults(t_ns, out.events, out);
   return out;
 }
@@ -84,7 +83,7 @@ void CellStepper::apply(const FaultSpec& fault, std::int64_t t_ns, StepOutcome& 
 }
 
 ScanWorld CellStepper::scan_world() const {
-  ScanWorld scan{pellet_cylinders(world_.pile()), config_.bin};
+  ScanWorld scan{world_.pile_solids(), config_.bin};
   if (const auto held = world_.held_pose()) scan.pellets.push_back(*held);
   return scan;
 }
@@ -92,7 +91,7 @@ ScanWorld CellStepper::scan_world() const {
 std::string CellStepper::truth_json() const {
   nlohmann::ordered_json j;
   j["pellets_initial"] = pellets_initial_;
-  j["in_bin"] = world_.pile().pellets.size();
+  j["in_bin"] = world_.pellets_in_bin();
   if (const auto held = world_.held_pellet()) {
     j["held"] = *held;
   } else {

@@ -49,7 +49,6 @@ class CellStepper {
   std::uint64_t event_count(WorldEventKind kind) const { return event_counts_[static_cast<std::size_t>(kind)]; }
   std::uint64_t rejected_steps() const { return rejected_steps_; }
   std::size_t faults_applied() const { return faults_applied_; }
-  std::uint64_t pile_version() const { return pile_version_; }  // bumped whenever pile_changed
 
   // What the scanner sees now: the pellets in the bin and the one on the cup, in the bin.
   ScanWorld scan_world() const;
@@ -71,7 +70,6 @@ class CellStepper {
   std::array<std::uint64_t, kWorldEventKinds> event_counts_{};
   std::uint64_t rejected_steps_ = 0;
   std::size_t faults_applied_ = 0;
-  std::uint64_t pile_version_ = 0;
   std::int64_t t_ns_ = 0;
 };
 

@@ -1,4 +1,5 @@
 #include <catch2/catch.hpp>
+#include <algorithm>
 #include <nlohmann/json.hpp>
 
 #include "stepper_script.h"
@@ -111,14 +112,13 @@ TEST_CASE("stepper: the scanner sees the pile and the pellet on the cup", "[cell
   CellStepper stepper(test_pile(), config, 7, {});
   StepperScript s(stepper, config);
   CHECK(stepper.scan_world().pellets.size() == 2);
-  const auto version = stepper.pile_version();
   s.cup = cup_at({480, 0, 150});
   s.step(s.cup, false);
   s.move(cup_at({480, 0, 116}), 200, false);
   s.hold(100, true);
   s.move(cup_at({480, 0, 200}), 200, true);
   REQUIRE(stepper.world().held_pellet() == 1);
-  CHECK(stepper.pile_version() > version);
+  CHECK(std::any_of(s.outcomes.begin(), s.outcomes.end(), [](const StepOutcome& o) { return o.pile_changed; }));
   const ScanWorld scan = stepper.scan_world();
   REQUIRE(scan.pellets.size() == 2);  // pellet 2 in the bin + pellet 1 on the cup
   CHECK(scan.pellets.back().center_mm == stepper.world().held_pose()->center_mm);

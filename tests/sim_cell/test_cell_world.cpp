@@ -32,6 +32,9 @@ TEST_CASE("scripted pick: sealed cap gives vacuum ok, lift holds, aligned tube t
 
   s.move(cup_at({480, 0, 200}), 200, true);
   REQUIRE(world.held_pellet() == 1);
+  CHECK(world.pellets_in_bin() == 1);
+  REQUIRE(world.pile_solids().size() == 1);
+  CHECK(world.pile_solids()[0].center_mm == Eigen::Vector3d(520, 0, 106));  // pellet 2 only
   CHECK_FALSE(in_pile(world.pile(), 1));
   CHECK(world.held_pose()->center_mm.isApprox(Eigen::Vector3d(480, 0, 192), 1e-9));
   CHECK(world.vacuum_ok());
