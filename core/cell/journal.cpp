@@ -56,7 +56,7 @@ json parse_object(std::string_view text, const char* what) {
   return parsed;
 }
 
-json vec(const Eigen::Vector3d& v) { return json::array({v.x(), v.y(), v.z()}); }
+nlohmann::ordered_json vec(const Eigen::Vector3d& v) { return nlohmann::ordered_json::array({v.x(), v.y(), v.z()}); }
 
 Eigen::Vector3d vector_field(const json& object, const char* key) {
   const auto v = field<std::vector<double>>(object, key, "journal record");
@@ -98,7 +98,8 @@ const char* to_string(TubeMark mark) {
 }
 
 std::string to_json_line(const JournalRecord& r) {
-  json j = {{"seq", r.seq}, {"t_ns", r.t_ns}, {"kind", to_string(r.kind)}, {"scan", r.scan}};
+  // Ordered: "seq" first, so a torn last line is recognisable as the start of a record.
+  nlohmann::ordered_json j = {{"seq", r.seq}, {"t_ns", r.t_ns}, {"kind", to_string(r.kind)}, {"scan", r.scan}};
   switch (r.kind) {
     case RecordKind::scan:
       j["points"] = r.points;

@@ -19,6 +19,7 @@ constexpr int kEmptyBinMaxCells = 20;
 constexpr double kAboveFloorMm = 2.0;
 constexpr double kWallMarginMm = 2.0;
 constexpr int kCellMinPoints = 3;
+constexpr int kEmptyConfirmViews = 2;  // recovery views that must look empty as well
 
 constexpr double kReleaseWaitMs = 300;   // the part must leave the cup within this after release
 constexpr double kReleasePollMs = 20;
@@ -57,9 +58,14 @@ void CellController::Impl::run_cycle() {
     }
     const PlannedScan scan = scan_and_plan(recovery);
     if (scan.plan.batch.empty()) {
-      if (scan.detections.empty() && bin_looks_empty(scan)) {
+      // An empty-looking bin is confirmed from the recovery views too: the walls shadow a strip
+      // beside them in each view, and a pellet lying there is invisible to one of them.
+      const bool looks_empty = scan.detections.empty() && bin_looks_empty(scan);
+      const int views_to_confirm = std::min(config.picking.max_recovery_scans, kEmptyConfirmViews);
+      if (looks_empty && recovery >= views_to_confirm) {
         set_state(CellState::bin_empty, "no detections and " + std::to_string(scan.points_above_floor) +
-                                            " occupied cells above the floor");
+                                            " occupied cells above the floor in " + std::to_string(recovery + 1) +
+                                            " views");
         return;
       }
       if (recovery < config.picking.max_recovery_scans) {
@@ -127,8 +133,13 @@ PlannedScan CellController::Impl::scan_and_plan(int pass) {
   r.compute_ms = compute_ms;
   current_scan = out.index;
   journal(r);
+  nlohmann::json not_pickable = nlohmann::json::object();
+  for (std::size_t i = 0; i < out.plan.picks.size(); ++i) {
+    if (!out.plan.picks[i].pickable) not_pickable[std::to_string(i)] = out.plan.picks[i].reason;
+  }
   emit("scan", {{"index", out.index}, {"pass", pass}, {"points", r.points}, {"detections", r.detections},
-                {"pickable", pickable}, {"batch", out.plan.batch}, {"compute_ms", compute_ms}});
+                {"pickable", pickable}, {"batch", out.plan.batch}, {"compute_ms", compute_ms},
+                {"not_pickable", not_pickable}});
   observer.on_scan(out.index, data, out.detections, out.plan);
   return out;
 }

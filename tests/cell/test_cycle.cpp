@@ -1,0 +1,81 @@
+// The whole cycle on a small simulated bin: scan, detect, pick, insert, rescan until empty.
+#include <catch2/catch.hpp>
+#include <cstdlib>
+#include <iostream>
+#include <numeric>
+
+#include "harness.h"
+#include "world_devices.h"
+
+using namespace pelletcell;
+using namespace pelletcell::cell;
+using namespace pelletcell::cell::testing;
+
+TEST_CASE("a 10-pellet bin is emptied into the tubes and every count matches the world", "[cell][cycle]") {
+  const CellConfig config = sim_cell_config();
+  const std::uint64_t seed = std::getenv("CELL_TEST_SEED") ? std::strtoull(std::getenv("CELL_TEST_SEED"), nullptr, 10) : 3;
+  WorldCellDevices devices(config, small_pile(config, 10, seed), 11);
+  MemoryJournalStore store;
+  Recorder recorder;
+  CellController controller(config, devices, store, recorder);
+  recorder.controller = &controller;
+  REQUIRE(controller.command("start").empty());
+  controller.run();
+
+  const CellStatus status = controller.status();
+  INFO("last cause: " << status.cause);
+  CHECK(recorder.entered("bin_empty"));
+  sim::CellWorld& world = devices.world();
+  CHECK(world.pile().pellets.empty());
+  CHECK(world.lost_pellets().empty());
+  CHECK(devices.count(sim::WorldEventKind::jammed) == 0);
+  CHECK(devices.inserted_in_tubes() == 10);
+  const CellCounters& c = status.counters;
+  CHECK(c.inserted == 10);
+  CHECK(c.picks_ok == c.inserted + c.dropped);
+  CHECK(c.picks_attempted == c.picks_ok + c.failed_picks);
+  CHECK(c.scans == recorder.scans_seen);
+  for (int t = 0; t < world.tube_count(); ++t) {
+    CHECK(status.tube_fill[static_cast<std::size_t>(t)] == static_cast<int>(world.tube(t).contents.size()));
+  }
+  CHECK(static_cast<int>(recorder.of_kind("insert").size()) == 10);
+  CHECK(devices.count(sim::WorldEventKind::inserted) == 10);
+  if (std::getenv("CELL_TEST_VERBOSE")) {
+    for (const auto& j : recorder.events) std::cerr << j.dump() << "\n";
+    for (const auto& e : devices.events())
+      std::cerr << "world " << sim::to_string(e.kind) << " pellet " << e.pellet << " tube " << e.tube << " " << e.detail << "\n";
+    for (const auto& p : world.pile().pellets)
+      std::cerr << "left " << p.id << " at " << p.pose.center_mm.transpose() << " axis " << p.pose.axis.transpose()
+                << " exposed " << p.exposed_fraction << "\n";
+  }
+  WARN("scans " << c.scans << ", attempts " << c.picks_attempted << ", failed " << c.failed_picks << ", dropped "
+                << c.dropped << ", scan cache misses " << devices.scans);
+}
+
+TEST_CASE("a pellet the planner never accepts ends in nothing_pickable, not bin_empty", "[cell][cycle]") {
+  // Seed 7 leaves one pellet leaning 36 deg on a wall (beyond cup_max_tilt 30) once the rest are in.
+  const CellConfig config = sim_cell_config();
+  WorldCellDevices devices(config, small_pile(config, 10, 7), 11);
+  MemoryJournalStore store;
+  Recorder recorder;
+  CellController controller(config, devices, store, recorder);
+  recorder.controller = &controller;
+  REQUIRE(controller.command("start").empty());
+  controller.run();
+  CHECK(recorder.entered("nothing_pickable"));
+  CHECK_FALSE(recorder.entered("bin_empty"));
+  const CellStatus status = controller.status();
+  const int left = static_cast<int>(devices.world().pile().pellets.size());
+  CHECK(left >= 1);
+  CHECK(status.counters.inserted == 10 - left);
+  CHECK(devices.inserted_in_tubes() == 10 - left);
+  // The last scans: the same pile seen from the recovery views, nothing pickable in any.
+  const auto scans = recorder.of_kind("scan");
+  REQUIRE(scans.size() >= 3);
+  const int recovery = config.picking.max_recovery_scans;
+  for (std::size_t i = scans.size() - static_cast<std::size_t>(recovery) - 1; i < scans.size(); ++i) {
+    CHECK(scans[i]["batch"].empty());
+    CHECK(scans[i]["detections"].get<int>() >= 1);
+  }
+  CHECK(scans.back()["pass"] == recovery);
+}

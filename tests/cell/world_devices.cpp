@@ -1,0 +1,199 @@
+// The world-backed CellDevices fake (see world_devices.h).
+#include "world_devices.h"
+
+#include <cmath>
+#include <numbers>
+#include <sstream>
+
+#include "core/common/error.h"
+#include "core/config/config_loader.h"
+#include "core/geometry/kuka.h"
+#include "core/scan/scan_assembly.h"
+#include "sim_hal/scan/simulated_scan.h"
+#include "sim_hal/sweep/sweep.h"
+#include "sim_hal/world/pile.h"
+
+namespace pelletcell::cell::testing {
+namespace {
+
+constexpr std::int64_t kCycleNs = 4'000'000;
+constexpr double kBlowPulseMs = 100;
+constexpr double kRecoveryTiltDeg = 15;
+
+std::string pile_key(const sim::Scene& pile, int pass) {
+  std::ostringstream key;
+  key.precision(17);
+  key << pass;
+  for (const sim::PelletTruth& p : pile.pellets) {
+    key << '|' << p.id << ':' << p.pose.center_mm.transpose() << ':' << p.pose.axis.transpose();
+  }
+  return key.str();
+}
+
+// The world records a picked pellet where the seal broke during the lift, up to the seal's
+// position tolerance (1 mm) off the cup; a real cup pulls the part against its lip. With 1 mm a
+// mantle-held pellet turned upright sits 1 mm off the tube axis and jams (0.3 mm fit), so the
+// fake seals within 0.25 mm: the cup must reach the face that closely, and the part is held there.
+// Recovery passes as daemon/devices does them (core/motion/bin_sweep.h): the sensor tilted by
+// +-15 deg about its laser line, so the walls shadow other strips; the sweep is lengthened by the
+// tilt's lean so the whole bin is still crossed.
+sim::SweepPlan sweep_for_pass(const CellConfig& config, int pass, double speed_mm_s) {
+  sim::SweepPlan plan = sim::sweep_over_bin(config, speed_mm_s, config.scanner.profile_rate_hz);
+  if (pass == 0) return plan;
+  const double tilt_deg = (pass % 2 == 1 ? 1.0 : -1.0) * kRecoveryTiltDeg;
+  const Eigen::Isometry3d T_flange_sensor = to_isometry(config.scanner.T_flange_sensor);
+  const Eigen::Isometry3d T_base_sensor = plan.T_base_flange_start * T_flange_sensor;
+  const Eigen::Isometry3d tilted =
+      T_base_sensor * Eigen::AngleAxisd(tilt_deg * std::numbers::pi / 180, Eigen::Vector3d::UnitX());
+  const double lean_mm = (T_base_sensor.translation().z() - config.bin.floor_z_mm) *
+                         std::tan(kRecoveryTiltDeg * std::numbers::pi / 180);
+  plan.T_base_flange_start = tilted * T_flange_sensor.inverse();
+  plan.T_base_flange_start.translation() -= lean_mm * plan.direction_base;
+  plan.length_mm += 2 * lean_mm;
+  return plan;
+}
+
+sim::CellWorldOptions world_options(const CellConfig& config) {
+  sim::CellWorldOptions options = sim::cell_world_options(config);
+  options.seal_position_tol_mm = 0.25;
+  return options;
+}
+
+}  // namespace
+
+CellConfig sim_cell_config() { return load_cell_config(PELLETCELL_SOURCE_DIR "/config/sim-cell.yaml"); }
+
+sim::Scene small_pile(const CellConfig& config, int pellets, std::uint64_t seed) {
+  sim::PileOptions options;
+  options.pellets = pellets;
+  options.seed = seed;
+  options.upright_fraction = 0.3;
+  return sim::generate_pile(options, config.pellet, config.bin, config.classification);
+}
+
+WorldCellDevices::WorldCellDevices(const CellConfig& config, sim::Scene pile, std::uint64_t seed,
+                                   std::shared_ptr<ScanCache> cache)
+    : config_(config),
+      world_(std::move(pile), config, world_options(config), seed),
+      cache_(cache ? std::move(cache) : std::make_shared<ScanCache>()),
+      pose_(to_isometry(config.robot.home) * to_isometry(config.gripper.T_flange_tcp)) {
+  world_.step(t_ns_, pose_, false, false);
+}
+
+void WorldCellDevices::step_to(const Eigen::Isometry3d& T_base_tcp) {
+  t_ns_ += kCycleNs;
+  pose_ = T_base_tcp;
+  world_.step(t_ns_, pose_, vacuum_on_, blow_);
+  for (sim::WorldEvent& e : world_.drain_events()) events_.push_back(std::move(e));
+}
+
+void WorldCellDevices::hold(double ms) {
+  const int cycles = std::max(1, static_cast<int>(std::ceil(ms * 1e6 / kCycleNs)));
+  for (int i = 0; i < cycles; ++i) step_to(pose_);
+}
+
+void WorldCellDevices::move_linear(const Eigen::Isometry3d& goal, double speed_mm_s) {
+  ++moves;
+  stop_ = false;
+  if (before_move) before_move(*this);
+  if (fail_on_move && moves == *fail_on_move) throw DeviceError("simulated link loss on move " + std::to_string(moves));
+  if (!(speed_mm_s > 0)) throw LimitError("speed must be > 0");
+  const Eigen::Isometry3d from = pose_;
+  const double distance = (goal.translation() - from.translation()).norm();
+  const Eigen::Quaterniond q_from(from.linear()), q_to(goal.linear());
+  const double angle_deg = q_from.angularDistance(q_to) * 180.0 / std::numbers::pi;
+  const double seconds = std::max(distance / std::min(speed_mm_s, config_.robot.max_speed_mm_s),
+                                  angle_deg / config_.robot.max_angular_speed_deg_s);
+  const int cycles = std::max(1, static_cast<int>(std::ceil(seconds * 1e9 / kCycleNs)));
+  for (int i = 1; i <= cycles; ++i) {
+    if (stop_) throw MotionInterrupted("stop_motion during a move");
+    const double s = static_cast<double>(i) / cycles;
+    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+    T.linear() = q_from.slerp(s, q_to).normalized().toRotationMatrix();
+    T.translation() = (1 - s) * from.translation() + s * goal.translation();
+    step_to(T);
+  }
+  pose_ = goal;
+}
+
+ScanData WorldCellDevices::scan_bin(int pass) {
+  ++scans;
+  const sim::SweepPlan plan = sweep_for_pass(config_, pass, scan_speed_mm_s);
+  const Eigen::Isometry3d T_flange_tcp = to_isometry(config_.gripper.T_flange_tcp);
+  move_linear(plan.T_base_flange_start * T_flange_tcp, 0.8 * config_.robot.max_speed_mm_s);
+
+  const std::string key = pile_key(world_.pile(), pass);
+  auto cached = cache_->scans.find(key);
+  if (cached == cache_->scans.end()) {
+    ++cache_->misses;
+    sim::SweepPlan seeded = plan;
+    seeded.seed = 1 + static_cast<std::uint64_t>(pass);
+    const ScanWorld scan_world{sim::pellet_cylinders(world_.pile()), world_.pile().bin};
+    const sim::SimulatedScan scan = sim::simulate_scan(config_, scan_world, seeded, seeded.seed);
+    AssemblyOptions options = assembly_options_from_config(config_);
+    options.time_offset_ns = sim::calibrated_time_offset_ns(scan, options.clock);
+    ScanResult result = assemble_scan(scan.profiles, scan.sweep.flange_poses, options);
+    cached = cache_->scans.emplace(key, ScanData{std::move(result.cloud), std::move(result.report)}).first;
+  } else {
+    ++cache_->hits;
+  }
+  // The sweep itself, so the world sees the tool pass over the pile.
+  const sim::SweepMotion motion(plan);
+  for (std::int64_t t = plan.start_host_ns; t <= motion.end_ns(); t += kCycleNs) {
+    step_to(motion.T_base_flange_at(t) * T_flange_tcp);
+  }
+  return cached->second;
+}
+
+void WorldCellDevices::require_gripper() const {
+  if (!gripper_connected) throw DeviceError("gripper unreachable (simulated)");
+}
+
+GripperReading WorldCellDevices::set_vacuum(bool on) {
+  require_gripper();
+  vacuum_on_ = on;
+  step_to(pose_);
+  return gripper();
+}
+
+GripperReading WorldCellDevices::blow_off() {
+  require_gripper();
+  blow_ = true;
+  hold(kBlowPulseMs);
+  blow_ = false;
+  step_to(pose_);
+  return gripper();
+}
+
+GripperReading WorldCellDevices::gripper() {
+  GripperReading g;
+  g.connected = gripper_connected;
+  if (!gripper_connected) return g;
+  g.vacuum_ok = world_.vacuum_ok();
+  g.part_present = world_.part_present();
+  g.vacuum_mbar = world_.vacuum_mbar();
+  return g;
+}
+
+bool WorldCellDevices::wait_vacuum_ok(double timeout_ms) {
+  require_gripper();
+  for (double waited = 0; waited < timeout_ms; waited += 4) {
+    if (world_.vacuum_ok()) return true;
+    step_to(pose_);
+  }
+  return world_.vacuum_ok();
+}
+
+int WorldCellDevices::count(sim::WorldEventKind kind) const {
+  int n = 0;
+  for (const sim::WorldEvent& e : events_) n += e.kind == kind;
+  return n;
+}
+
+int WorldCellDevices::inserted_in_tubes() const {
+  int n = 0;
+  for (int i = 0; i < world_.tube_count(); ++i) n += static_cast<int>(world_.tube(i).contents.size());
+  return n;
+}
+
+}  // namespace pelletcell::cell::testing
