@@ -114,7 +114,7 @@ class SimProfileSource final : public ProfileSource {
     double backoff_ms = settings_.reconnect_min_ms;
     while (is_active()) {
       std::string error;
-      UniqueFd link = connect_with_timeout(target_, settings_.timeout_ms, error);
+      UniqueFd link = connect_with_timeout(target_, settings_.timeout_ms, error, [this] { return !is_active(); });
       if (link.valid()) {
         on_connected();
         backoff_ms = settings_.reconnect_min_ms;
@@ -189,16 +189,19 @@ class SimProfileSource final : public ProfileSource {
     }
   }
 
-  static bool send_all(int fd, std::string_view text) {
+  // A command line is a few bytes; a server that cannot take them within timeout_ms is dead.
+  bool send_all(int fd, std::string_view text) const {
+    int waits_left = static_cast<int>(settings_.timeout_ms / 10) + 1;
     while (!text.empty()) {
       const ssize_t written = ::send(fd, text.data(), text.size(), MSG_NOSIGNAL);
       if (written < 0) {
         if (errno == EINTR) continue;
-        if (errno == EAGAIN || errno == EWOULDBLOCK) {
+        if ((errno == EAGAIN || errno == EWOULDBLOCK) && waits_left-- > 0) {
           pollfd waiting{fd, POLLOUT, 0};
-          ::poll(&waiting, 1, 100);
+          ::poll(&waiting, 1, 10);
           continue;
         }
+        if (errno == EAGAIN || errno == EWOULDBLOCK) errno = ETIMEDOUT;
         return false;
       }
       text.remove_prefix(static_cast<std::size_t>(written));

@@ -10,6 +10,7 @@
 #include <time.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstring>
@@ -47,7 +48,8 @@ sockaddr_in resolve_ipv4(const std::string& address, std::uint16_t port) {
   return out;
 }
 
-UniqueFd connect_with_timeout(const sockaddr_in& target, double timeout_ms, std::string& error) {
+UniqueFd connect_with_timeout(const sockaddr_in& target, double timeout_ms, std::string& error,
+                              const std::function<bool()>& abandon) {
   UniqueFd fd(::socket(AF_INET, SOCK_STREAM | SOCK_NONBLOCK | SOCK_CLOEXEC, 0));
   if (!fd.valid()) {
     error = "socket(): " + errno_text(errno);
@@ -55,17 +57,27 @@ UniqueFd connect_with_timeout(const sockaddr_in& target, double timeout_ms, std:
   }
   const int one = 1;
   ::setsockopt(fd.get(), IPPROTO_TCP, TCP_NODELAY, &one, sizeof one);
-  if (::connect(fd.get(), reinterpret_cast<const sockaddr*>(&target), sizeof target) != 0) {
-    if (errno != EINPROGRESS) {
-      error = "connect(): " + errno_text(errno);
+  if (::connect(fd.get(), reinterpret_cast<const sockaddr*>(&target), sizeof target) == 0) return fd;
+  if (errno != EINPROGRESS) {
+    error = "connect(): " + errno_text(errno);
+    return {};
+  }
+  constexpr int kSliceMs = 50;
+  int left_ms = static_cast<int>(std::ceil(timeout_ms));
+  while (true) {
+    if (abandon && abandon()) {
+      error = "connect(): abandoned";
       return {};
     }
-    pollfd waiting{fd.get(), POLLOUT, 0};
-    const int rc = ::poll(&waiting, 1, static_cast<int>(std::ceil(timeout_ms)));
-    if (rc == 0) {
+    if (left_ms <= 0) {
       error = "connect(): timed out after " + std::to_string(static_cast<long>(timeout_ms)) + " ms";
       return {};
     }
+    pollfd waiting{fd.get(), POLLOUT, 0};
+    const int slice = std::min(left_ms, kSliceMs);
+    const int rc = ::poll(&waiting, 1, slice);
+    left_ms -= slice;
+    if (rc == 0 || (rc < 0 && errno == EINTR)) continue;
     int so_error = 0;
     socklen_t length = sizeof so_error;
     if (rc < 0) so_error = errno;
@@ -74,8 +86,8 @@ UniqueFd connect_with_timeout(const sockaddr_in& target, double timeout_ms, std:
       error = "connect(): " + errno_text(so_error);
       return {};
     }
+    return fd;
   }
-  return fd;
 }
 
 WakeEvent::WakeEvent() : fd_(::eventfd(0, EFD_NONBLOCK | EFD_CLOEXEC)) {

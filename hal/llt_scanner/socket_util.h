@@ -3,6 +3,7 @@
 #include <netinet/in.h>
 
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <utility>
 
@@ -34,8 +35,10 @@ class UniqueFd {
 sockaddr_in resolve_ipv4(const std::string& address, std::uint16_t port);
 
 // Non-blocking connect bounded by timeout_ms; returns an invalid fd and sets `error` on failure.
+// `abandon`, checked every 50 ms while waiting, ends the attempt early (deactivation).
 // The returned socket is non-blocking with TCP_NODELAY.
-UniqueFd connect_with_timeout(const sockaddr_in& target, double timeout_ms, std::string& error);
+UniqueFd connect_with_timeout(const sockaddr_in& target, double timeout_ms, std::string& error,
+                              const std::function<bool()>& abandon = {});
 
 // An eventfd used to wake a poll() loop from another thread.
 class WakeEvent {
