@@ -2,7 +2,7 @@
 # Modbus and scanner servers, faults, truth) and the pelletcell-sim executable.
 add_library(sim_cell_server STATIC fault_script.cpp cell_stepper.cpp cell_server.cpp sim_args.cpp)
 pelletcell_module(sim_cell_server)
-target_link_libraries(sim_cell_server PUBLIC sim_cell sim_robot sim_modbus sim_scanner sim_world core_config
+target_link_libraries(sim_cell_server PUBLIC sim_cell sim_robot hal_kuka_rsi sim_modbus sim_scanner sim_world core_config
   core_geometry core_common Threads::Threads
   PRIVATE spdlog::spdlog nlohmann_json::nlohmann_json)
 if(TARGET sim_scanner_stream)

@@ -14,6 +14,7 @@
 
 #include "core/common/error.h"
 #include "core/geometry/kuka.h"
+#include "hal/kuka_rsi/rsi_driver.h"
 #include "sim_hal/cell_server/cell_stepper.h"
 #include "sim_hal/modbus/modbus_server.h"
 #include "sim_hal/scanner/laser_scanner_model.h"
@@ -54,6 +55,7 @@ SimRobotConfig robot_config(const SimCellSettings& s) {
   c.max_correction_mm = robot.max_correction_mm;
   c.max_correction_deg = robot.max_correction_deg;
   c.realtime = s.realtime_robot;
+  c.names = rsi::telegram_names_from(robot.telegram);  // the controller and the daemon agree on names
   return c;
 }
 

@@ -203,6 +203,7 @@ TEST_CASE("pelletcell-sim: READY, robot telegrams, Modbus, SIGTERM -> exit 0 and
   std::string config = slurp(kConfig);
   config = replaced(config, "rsi_port: 49152", "rsi_port: " + std::to_string(rsi_port));
   config = replaced(config, "port: 32001", "port: " + std::to_string(scanner_port));
+  config = replaced(config, "rob_root: Rob", "rob_root: CellRob");  // robot.telegram names reach the robot
   std::ofstream(dir.path / "cell.yaml") << config;
   std::ofstream(dir.path / "faults.txt") << "# one of each trigger\nat 0.2 scanner_gap 3\non sealed 1 slip\n";
   const fs::path truth_path = dir.path / "truth.json";
@@ -227,7 +228,7 @@ TEST_CASE("pelletcell-sim: READY, robot telegrams, Modbus, SIGTERM -> exit 0 and
   char telegram[2048];
   const ssize_t n = ::recv(rsi_socket, telegram, sizeof telegram - 1, 0);
   REQUIRE(n > 0);
-  CHECK_THAT(std::string(telegram, static_cast<std::size_t>(n)), Catch::Contains("<Rob") && Catch::Contains("IPOC"));
+  CHECK_THAT(std::string(telegram, static_cast<std::size_t>(n)), Catch::Contains("<CellRob") && Catch::Contains("IPOC"));
   ::close(rsi_socket);
 
   // The scanner stream: after START, frames of the profile stream wire format arrive.
