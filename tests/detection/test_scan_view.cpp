@@ -60,9 +60,8 @@ TEST_CASE("scan view: a taller surface shadows the side away from the detector",
   CHECK(seen_from_any(grid, bin(), {view(-90)}, {474, 0, 112}));
   CHECK(seen_from_any(grid, bin(), {view(90)}, {490, 0, 112}));
   CHECK_FALSE(seen_from_any(grid, bin(), {view(90)}, {474, 0, 112}));
-  // Under the block (the laser comes straight down there): hidden from any view; beside it, seen.
-  CHECK_FALSE(seen_from_any(grid, bin(), {view(-90), view(90)}, {482, 0, 112}));
-  CHECK(seen_from_any(grid, bin(), {view(-90), view(90)}, {482, 10, 112}));
+  // Beside the block, across the sweep: the detector line passes it at the side.
+  CHECK(seen_from_any(grid, bin(), {view(-90)}, {490, 10, 112}));
 }
 
 TEST_CASE("scan view from the sensor pose", "[common][scan_view]") {

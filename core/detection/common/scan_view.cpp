@@ -24,9 +24,11 @@ bool segment_clear(const HeightGrid& grid, const BinSpec& bin, const Eigen::Vect
   if (!(d.z() > 0)) return false;  // the viewpoint must be above the point
   const bool walls = bin.wall_height_mm > 0 && bin.x_min_mm < bin.x_max_mm && bin.y_min_mm < bin.y_max_mm;
   const double wall_top = bin.floor_z_mm + bin.wall_height_mm;
+  if (horizontal < 1e-9) return true;
+  // From one cell out: the point's own cell holds the surface being asked about, if any.
   const double step = grid.cell_mm();
-  for (double s = 0; s <= horizontal; s += step) {
-    const Eigen::Vector3d q = horizontal > 1e-9 ? Eigen::Vector3d(p + d * (s / horizontal)) : p;
+  for (double s = step; s < horizontal; s += step) {
+    const Eigen::Vector3d q = p + d * (s / horizontal);
     if (walls && q.z() > wall_top) return true;
     if (walls && (q.x() < bin.x_min_mm || q.x() > bin.x_max_mm || q.y() < bin.y_min_mm || q.y() > bin.y_max_mm)) {
       return false;  // through a wall below its top
@@ -34,7 +36,6 @@ bool segment_clear(const HeightGrid& grid, const BinSpec& bin, const Eigen::Vect
     const auto cell = grid.cell_at(q.x(), q.y());
     if (cell && grid.is_object(*cell) && grid.point(*cell).z() > q.z() + tolerance_mm) return false;
     if (!walls && q.z() > p.z() + 100) return true;
-    if (horizontal <= 1e-9) break;  // straight up: only the surface above p can hide it
   }
   return true;
 }
