@@ -12,7 +12,7 @@
 namespace pelletcell::artifacts {
 namespace {
 
-constexpr int kCaptionHeightPx = 22;
+constexpr int kCaptionHeightPx = 34;
 constexpr std::uint8_t kNoDataGrey = 0;
 constexpr int kFloorGrey = 50, kTopGrey = 235;
 
@@ -149,9 +149,15 @@ std::vector<std::uint8_t> render_scan_png(const ScanImageInput& input, const Bin
     if (order_number[i] > 0 && pickable) draw_label(image, std::to_string(order_number[i]), centre, ink);
   }
   const std::string caption = input.caption.empty() ? std::to_string(detections.size()) + " detections" : input.caption;
-  cv::putText(image, caption + "   green: batch  orange: later  red: not pickable",
-              cv::Point(4, frame.map_height() + 15), cv::FONT_HERSHEY_SIMPLEX, 0.4, cv::Scalar(230, 230, 230), 1,
-              cv::LINE_8);
+  const cv::Point line1(4, frame.map_height() + 14), line2(4, frame.map_height() + 29);
+  cv::putText(image, caption, line1, cv::FONT_HERSHEY_SIMPLEX, 0.4, cv::Scalar(230, 230, 230), 1, cv::LINE_8);
+  int x = line2.x;
+  for (const auto& [text, ink] : {std::pair{"batch (pick order)", colour(ScanImageColours::batch)},
+                                  {"pickable after a rescan", colour(ScanImageColours::pickable)},
+                                  {"not pickable", colour(ScanImageColours::not_pickable)}}) {
+    cv::putText(image, text, cv::Point(x, line2.y), cv::FONT_HERSHEY_SIMPLEX, 0.35, ink, 1, cv::LINE_8);
+    x += cv::getTextSize(text, cv::FONT_HERSHEY_SIMPLEX, 0.35, 1, nullptr).width + 14;
+  }
   std::vector<std::uint8_t> png;
   if (!cv::imencode(".png", image, png)) throw Error("scan image: PNG encoding failed");
   return png;

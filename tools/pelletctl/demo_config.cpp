@@ -1,6 +1,7 @@
 #include "tools/pelletctl/demo_config.h"
 
 #include <arpa/inet.h>
+#include <grp.h>
 #include <netinet/in.h>
 #include <sys/socket.h>
 #include <unistd.h>
@@ -54,7 +55,7 @@ std::string demo_config_text(std::string_view yaml_text, const DemoPorts& ports,
   YAML::Node daemon = section(root, "daemon", source_name);
   daemon["state_dir"] = paths.state_dir;
   daemon["socket"] = paths.socket_path;
-  daemon["socket_group"] = "";
+  daemon["socket_group"] = paths.socket_group;
   YAML::Emitter out;
   out << root;
   return std::string("# pelletctl demo: ") + source_name + " with free ports and the run directory\n" +
@@ -75,6 +76,12 @@ DemoPorts pick_free_ports() {
   ports.modbus = distinct(SOCK_STREAM);
   ports.scanner = distinct(SOCK_STREAM);
   return ports;
+}
+
+std::string own_group_name() {
+  const group* g = getgrgid(getgid());
+  if (!g || !g->gr_name) throw DeviceError("demo: this process's group " + std::to_string(getgid()) + " has no name");
+  return g->gr_name;
 }
 
 }  // namespace pelletcell::cli

@@ -14,11 +14,11 @@ struct DemoPorts {
 
 struct DemoPaths {
   std::string state_dir, socket_path;
+  std::string socket_group;  // the demo user's own group: they need not be in the production one
 };
 
 // Pure: the YAML text with robot.rsi_port, gripper.port, scanner.port, daemon.state_dir,
-// daemon.socket replaced and daemon.socket_group emptied (the daemon's own group: the demo user
-// need not be in the production group). Throws ConfigError when the text is not a cell
+// daemon.socket and daemon.socket_group replaced. Throws ConfigError when the text is not a cell
 // description with those sections.
 std::string demo_config_text(std::string_view yaml_text, const DemoPorts& ports, const DemoPaths& paths,
                              const std::string& source_name);
@@ -26,5 +26,8 @@ std::string demo_config_text(std::string_view yaml_text, const DemoPorts& ports,
 // Ports the kernel just handed out for port 0 on 127.0.0.1 and released: three distinct ones.
 // They may be taken again before the children bind them; the caller retries on a bind failure.
 DemoPorts pick_free_ports();
+
+// The name of this process's group (what the daemon, our child, runs as).
+std::string own_group_name();
 
 }  // namespace pelletcell::cli

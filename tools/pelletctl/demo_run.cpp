@@ -117,7 +117,7 @@ class DemoRun {
   }
 
   void write_config(const DemoPorts& ports) {
-    const std::string text = demo_config_text(read_file(options_.config_path), ports, {run_.state_dir, run_.socket},
+    const std::string text = demo_config_text(read_file(options_.config_path), ports, {run_.state_dir, run_.socket, own_group_name()},
                                               options_.config_path);
     std::ofstream(run_.config, std::ios::trunc) << text;
     load_cell_config(run_.config);  // the copy must be as valid as the original
@@ -207,7 +207,8 @@ class DemoRun {
       }
       if (state == "bin_empty") return void(outcome.bin_emptied = true);
       if (state == "faulted") {
-        outcome.cause = "the cell faulted: " + text_in(status, "fault") + " (" + text_in(status, "cause") + ")";
+        const std::string fault = text_in(status, "fault"), cause = text_in(status, "cause");
+        outcome.cause = "the cell faulted: " + fault + (cause.empty() || cause == fault ? "" : " (" + cause + ")");
         return;
       }
       if (state == "tubes_full") return void(outcome.cause = "every tube is full or marked");
