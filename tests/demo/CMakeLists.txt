@@ -16,7 +16,7 @@ pelletcell_test(NAME test_demo_e2e LABEL integration TIMEOUT 600
 # Disabled until the controller empties a bin without a fault: at 04:42 the run faulted in the
 # first transfer ("target refused: robot.max_correction_angle: 90 exceeds the bound 60"; earlier
 # "robot.workspace.x_max: 801.815 exceeds the bound 800" and an RSI "correction step limit
-# exceeded"). Run it by hand: ctest -R test_demo_e2e -C e2e, or the executable.
+# exceeded"). Run it by hand: BUILD/tests/demo/test_demo_e2e (ctest skips a DISABLED test).
 set_tests_properties(test_demo_e2e PROPERTIES DISABLED TRUE)
 foreach(program pelletctl pelletcelld pelletcell-sim)
   if(TARGET ${program})
