@@ -137,3 +137,28 @@ TEST_CASE("stepper: a non-rigid flange pose is refused and counted, the world un
   CHECK(stepper.rejected_steps() == 1);
   CHECK(stepper.world().snapshot_json() == before);
 }
+
+TEST_CASE("stepper: a scripted slip drops the pellet just picked; a leak keeps a sealed cup below vacuum ok",
+          "[cell_server][stepper]") {
+  const CellConfig config = sim_cell_config();
+  {
+    CellStepper stepper(test_pile(), config, 7, faults("on picked 1 slip\n"));
+    StepperScript s(stepper, config);
+    pick_and_insert(s);
+    CHECK(stepper.event_count(WorldEventKind::slipped) == 1);
+    CHECK(stepper.event_count(WorldEventKind::inserted) == 0);
+    CHECK(stepper.world().tube(2).contents.empty());
+    CHECK(stepper.event_count(WorldEventKind::fell_back) + stepper.event_count(WorldEventKind::lost) == 1);
+  }
+  {
+    CellStepper stepper(test_pile(), config, 7, faults("at 0 leak 150\n"));
+    StepperScript s(stepper, config);
+    pick_and_insert(s);
+    CHECK(stepper.event_count(WorldEventKind::leak_started) == 1);
+    CHECK(stepper.event_count(WorldEventKind::picked) == 0);  // 150 mbar < the 200 mbar hold
+    for (const StepOutcome& o : s.outcomes) {
+      CHECK_FALSE(o.inputs.vacuum_ok);
+      CHECK(o.inputs.vacuum_mbar <= 150 + 1e-9);
+    }
+  }
+}
