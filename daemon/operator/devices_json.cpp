@@ -1,0 +1,39 @@
+#include "daemon/operator/devices_json.h"
+
+#include <nlohmann/json.hpp>
+
+namespace pelletcell::daemon {
+namespace {
+
+nlohmann::json frame_json(const KukaFrame& f) {
+  return {{"x", f.x_mm}, {"y", f.y_mm}, {"z", f.z_mm}, {"a", f.a_deg}, {"b", f.b_deg}, {"c", f.c_deg}};
+}
+
+}  // namespace
+
+std::string devices_status_json(const devices::DevicesStatus& s) {
+  const auto& rsi = s.rsi.driver;
+  nlohmann::json j{
+      {"state", devices::to_string(s.state)},
+      {"rsi", {{"state", rsi::to_string(rsi.state)},
+               {"fault", rsi::to_string(rsi.fault)},
+               {"fault_message", rsi.fault_message},
+               {"moving", s.rsi.moving},
+               {"realtime_scheduling", rsi.realtime_scheduling},
+               {"memory_locked", rsi.memory_locked}}},
+      {"gripper", {{"state", gripper::to_string(s.gripper.state)},
+                   {"connected", s.gripper.connected},
+                   {"vacuum_ok", s.gripper.vacuum_ok},
+                   {"part_present", s.gripper.part_present},
+                   {"vacuum_mbar", s.gripper.vacuum_mbar}}},
+      {"scanner", {{"state", scanner::to_string(s.scanner.state)},
+                   {"profiles", s.scanner.profiles},
+                   {"lost", s.scanner.lost},
+                   {"frames_bad", s.scanner.frames_bad},
+                   {"last_error", s.scanner.last_error}}},
+      {"scans", s.scans}};
+  if (s.tcp_pose) j["tcp_pose"] = frame_json(*s.tcp_pose);
+  return j.dump();
+}
+
+}  // namespace pelletcell::daemon
