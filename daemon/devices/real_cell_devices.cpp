@@ -19,6 +19,13 @@ const char* to_string(DevicesState state) {
   return "?";
 }
 
+namespace {
+std::string frame_text(const KukaFrame& f) {
+  return fmt::format("X {:.1f} Y {:.1f} Z {:.1f} A {:.1f} B {:.1f} C {:.1f}", f.x_mm, f.y_mm, f.z_mm, f.a_deg, f.b_deg,
+                     f.c_deg);
+}
+}  // namespace
+
 RealCellDevices::RealCellDevices() = default;
 RealCellDevices::~RealCellDevices() { deactivate(); }
 
@@ -104,7 +111,14 @@ void RealCellDevices::require_active(const char* what) const {
 
 void RealCellDevices::move_linear(const Eigen::Isometry3d& T_base_tcp_goal, double speed_mm_s) {
   require_active("move_linear");
-  motion_->move_linear(T_base_tcp_goal * T_flange_tcp_.inverse(), speed_mm_s);
+  const Eigen::Isometry3d T_base_flange_goal = T_base_tcp_goal * T_flange_tcp_.inverse();
+  try {
+    motion_->move_linear(T_base_flange_goal, speed_mm_s);
+  } catch (const LimitError& e) {
+    // The limits are on the flange: name both poses, or a cup goal inside the box is a riddle.
+    throw LimitError(std::string(e.what()) + " (cup goal " + frame_text(to_kuka(T_base_tcp_goal)) + " = flange " +
+                     frame_text(to_kuka(T_base_flange_goal)) + ")");
+  }
 }
 
 Eigen::Isometry3d RealCellDevices::tcp_pose() {

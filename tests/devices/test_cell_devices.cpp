@@ -159,6 +159,9 @@ TEST_CASE("move_linear takes the cup TCP to the goal; tcp_pose agrees with the r
   CHECK(translation_distance_mm(robot_cup, goal) <= 0.1);
   CHECK(rotation_distance_deg(robot_cup, goal) <= 0.05);
   CHECK_THROWS_AS(rig.devices->move_linear(cup_down_at({520, 10, -100}), 100), LimitError);
+  // The limits are on the flange; the message names the cup goal and the flange pose it means.
+  CHECK_THROWS_WITH(rig.devices->move_linear(cup_down_at({520, 10, -100}), 100),
+                    Catch::Contains("workspace") && Catch::Contains("cup goal X 520.0") && Catch::Contains("flange X 440.0"));
 }
 
 TEST_CASE("the cup seals on a standing pellet: vacuum ok and part present, released on blow-off") {
