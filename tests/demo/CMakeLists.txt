@@ -23,3 +23,9 @@ foreach(program pelletctl pelletcelld pelletcell-sim)
     add_dependencies(test_demo_e2e ${program})
   endif()
 endforeach()
+
+# pelletctl demo's refusals (no children started).
+pelletcell_test(NAME test_demo_cli LABEL integration SOURCES test_demo_cli.cpp)
+if(TARGET pelletctl)
+  add_dependencies(test_demo_cli pelletctl)
+endif()

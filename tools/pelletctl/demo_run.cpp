@@ -92,8 +92,6 @@ class DemoRun {
   DemoRun(const DemoOptions& options, const DemoLayout& layout) : options_(options), run_(layout) {}
 
   DemoOutcome execute() {
-    const CellConfig source = load_cell_config(options_.config_path);  // ConfigError: exit 3, nothing started
-    (void)source;
     const std::string sim_program = find_program("pelletcell-sim", "sim_hal/cell_server/pelletcell-sim");
     const std::string daemon_program = find_program("pelletcelld", "daemon/pelletcelld");
     start_children(sim_program, daemon_program);
@@ -312,6 +310,7 @@ DemoOutcome run_demo(const DemoOptions& options) {
     throw UsageError("--out: " + layout.socket + " is too long for a Unix socket path (" +
                      std::to_string(layout.socket.size()) + " of at most 107 characters)");
   }
+  load_cell_config(options.config_path);  // a bad config (exit 3) leaves an earlier run's files alone
   clear_previous_run(layout);
   const InterruptGuard guard;
   return DemoRun(options, layout).execute();
