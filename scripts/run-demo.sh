@@ -9,9 +9,10 @@ here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 build_dir="${BUILD_DIR:-$here/build}"
 "$here/scripts/setup.sh"
 pelletctl="$build_dir/tools/pelletctl/pelletctl"
-cd "$here"  # the default --out run/demo is relative to the checkout
 
 if [[ -x "$build_dir/daemon/pelletcelld" && -x "$build_dir/sim_hal/cell_server/pelletcell-sim" ]]; then
+  # Without --out the run goes to run/demo of the checkout, wherever the script is called from.
+  [[ " $* " == *" --out "* || " $* " == *" --out="* ]] || set -- "$@" --out "$here/run/demo"
   exec "$pelletctl" demo "$@"
 fi
 
