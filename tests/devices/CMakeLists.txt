@@ -1,7 +1,7 @@
 # tests/devices: the daemon's real devices against the simulated devices over real sockets.
 pelletcell_test(NAME test_bin_sweep LABEL unit
   SOURCES test_bin_sweep.cpp
-  LIBS core_bin_sweep core_config)
+  LIBS core_motion core_config)
 if(TARGET daemon_devices)
   pelletcell_test(NAME test_devices_rsi LABEL integration TIMEOUT 300
     SOURCES test_rsi_motion.cpp
