@@ -3,6 +3,8 @@
 // socket, a second daemon refused, a hung controller withholding the watchdog, and the unit file.
 #include <catch2/catch.hpp>
 
+#include <sys/stat.h>
+
 #include <filesystem>
 #include <nlohmann/json.hpp>
 
@@ -133,6 +135,26 @@ TEST_CASE("a controller hung in a device call stops the watchdog pings", "[daemo
   CHECK_FALSE(d.notify.wait_for("WATCHDOG=1", 1000));
   d.child->signal(SIGTERM);
   CHECK(d.child->wait(10000) == std::optional<int>(0));
+}
+
+TEST_CASE("under journald (JOURNAL_STREAM names stderr) lines carry syslog priorities", "[daemon][process][logging]") {
+  TempDir dir;
+  const std::string log = dir.file("journal.log");
+  { std::ofstream touch(log); }
+  struct stat info {};
+  REQUIRE(stat(log.c_str(), &info) == 0);
+  const std::string stream = "JOURNAL_STREAM=" + std::to_string(info.st_dev) + ":" + std::to_string(info.st_ino);
+  NotifyListener notify(dir.file("notify"));
+  Child daemon({daemon_binary(), "--config", sim_config(), "--devices", "fake", "--state-dir",
+                dir.file("state"), "--socket", dir.file("d.sock")},
+               {stream, "NOTIFY_SOCKET=" + notify.path()}, log);
+  REQUIRE(notify.wait_for("READY=1", 10000));
+  daemon.signal(SIGTERM);
+  CHECK(daemon.wait(10000) == std::optional<int>(0));
+  const std::string text = read_file(log);
+  INFO(text);
+  CHECK(text.rfind("<6>[pelletcelld] ", 0) == 0);           // info, no timestamp
+  CHECK_THAT(text, Catch::Contains("\n<4>[pelletcelld] "));  // the fake-devices warning
 }
 
 TEST_CASE("bad arguments and a bad config give usage and bad-input exits", "[daemon][process]") {

@@ -113,3 +113,27 @@ TEST_CASE("the group database answers for root", "[operator][peer]") {
   CHECK(group_id("root") == std::optional<gid_t>(0));
   CHECK_FALSE(group_id("no-such-group-pelletcell-test"));
 }
+
+TEST_CASE("random bytes never crash the request parser or the framer", "[operator][fuzz]") {
+  std::uint32_t state = 12345;
+  const auto next = [&state] {
+    state = state * 1664525u + 1013904223u;
+    return state >> 24;
+  };
+  const std::string alphabet = "{}[]\":,0123456789abcdefidcmstatu \n\\\x01\xff";
+  LineFramer framer(64);
+  std::vector<FramedLine> lines;
+  for (int round = 0; round < 2000; ++round) {
+    std::string bytes;
+    const auto length = next() % 80;
+    for (std::uint32_t i = 0; i < length; ++i) bytes += alphabet[next() % alphabet.size()];
+    lines.clear();
+    framer.feed(bytes, lines);
+    for (const auto& line : lines) {
+      CHECK(line.text.size() <= 64);
+      const ParsedRequest parsed = parse_request(line.text);
+      CHECK(parsed.request.has_value() == parsed.error.empty());
+      CHECK_NOTHROW(nlohmann::json::parse(reply_error(parsed.id_json, parsed.error)));
+    }
+  }
+}
