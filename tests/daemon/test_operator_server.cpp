@@ -211,7 +211,8 @@ namespace {
   std::memcpy(address.sun_path, path.c_str(), path.size() + 1);
   if (connect(fd, reinterpret_cast<sockaddr*>(&address), sizeof address) != 0) _exit(12);
   const char request[] = "{\"id\":1,\"cmd\":\"status\"}\n";
-  if (write(fd, request, sizeof request - 1) < 0) _exit(10);  // already closed on us
+  // A refused peer may find the connection closed already: no SIGPIPE, and read the refusal.
+  [[maybe_unused]] const ssize_t sent = send(fd, request, sizeof request - 1, MSG_NOSIGNAL);
   char buffer[1024] = {};
   std::size_t got = 0;
   ssize_t n = 0;
