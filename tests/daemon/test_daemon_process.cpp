@@ -56,12 +56,23 @@ TEST_CASE("pelletcelld sends READY, STATUS per state, WATCHDOG and STOPPING; shu
   CHECK(s["state"] == "idle");
   CHECK(s["devices"]["kind"] == "fake");
 
-  // start on an empty bin: homing, scanning ... bin_empty, each a STATUS= line.
+  OperatorClient watcher(d.socket);
+  REQUIRE(watcher.call("events").ok);
+  // start on an empty bin: scanning ... bin_empty, each a STATUS= line and an event.
   const RunResult start = d.ctl("start");
   CHECK(start.code == 0);
   CHECK_THAT(start.out, Catch::Contains("start: accepted"));
   CHECK(d.notify.wait_for("STATUS=bin_empty", 10000));
   CHECK_THAT(d.notify.seen(), Catch::Contains("STATUS=scanning"));
+  std::vector<std::string> states;
+  while (states.empty() || states.back() != "bin_empty") {
+    const auto event = watcher.next(5000);
+    REQUIRE(event);
+    REQUIRE(event->is_event);
+    const json e = json::parse(event->result_json);
+    if (e["kind"] == "state") states.push_back(e["to"]);
+  }
+  CHECK(states.front() == "scanning");
   const json stats = json::parse(d.ctl("stats --json").out);
   CHECK(stats["scans"].get<int>() >= 1);
   CHECK(stats["inserted"] == 0);
