@@ -148,3 +148,17 @@ TEST_CASE("model on scanner-model clouds: the scan view tells a wall shadow from
     if (view_known) CHECK((d.pose.center_mm - lying.center_mm).norm() < 0.15);
   }
 }
+
+TEST_CASE("model on scanner-model clouds: a mantle run longer than a pellet is placed by a guess", "[model][sim]") {
+  // Two lying pellets end to end along one line: the window of one length with the most points
+  // on the cylinder is usually right, but nothing in the data proves where one pellet ends.
+  const BinSpec& bin = sim_cell().bin;
+  const std::vector<Cylinder> truth = {on_floor(484, 0, 90, 0, bin), on_floor(500.05, 0, 90, 0, bin)};
+  const auto dets = make_model_detector()->detect(scan(truth, 100), detection_params(bin));
+  for (const auto& t : truth) {
+    const int k = nearest(dets, t);
+    REQUIRE(k >= 0);
+    CHECK((dets[static_cast<std::size_t>(k)].pose.center_mm - t.center_mm).norm() < 0.15);
+    CHECK_FALSE(dets[static_cast<std::size_t>(k)].axial_position_observed);
+  }
+}

@@ -168,11 +168,11 @@ class ModelDetector final : public Detector {
     }
     std::sort(fits.begin(), fits.end(), [](const auto& a, const auto& b) { return a.score > b.score; });
     // Pellets the data places along their axis come first: a guessed one must not push them out.
-    std::stable_partition(fits.begin(), fits.end(), [](const auto& f) { return f.axial_observed; });
+    std::stable_partition(fits.begin(), fits.end(), [](const auto& f) { return !f.axial_guessed; });
 
     std::vector<model::FitResult*> accepted;
     for (auto& fit : fits) {
-      if (!fit.axial_observed && !fits_among(fit.pose, accepted, kContactMm)) slide_to_fit(fit, accepted);
+      if (fit.axial_guessed && !fits_among(fit.pose, accepted, kContactMm)) slide_to_fit(fit, accepted);
       if (fits_among(fit.pose, accepted, params.max_penetration_mm)) accepted.push_back(&fit);
     }
 

@@ -182,6 +182,7 @@ double densest_window(const HeightGrid& grid, const Cylinder& cyl, const std::ve
 // Position along the axis for a pellet whose top cap is not seen: from the mantle extent.
 struct AxialPlacement {
   bool observed = true;
+  bool guessed = false;  // from a shadowed end or the middle (not from a window of a longer run)
   double uncertainty_mm = 0;
   double run_lo = 0, run_hi = 0;  // relative to the placed centre
 };
@@ -248,7 +249,10 @@ void place_along_axis(const HeightGrid& grid, Cylinder& cyl, const ModelParams& 
   if (extent >= L - 0.6 && extent <= L + 1.0) {
     t_c = 0.5 * (t_lo + t_hi);
   } else if (extent > L + 1.0) {
+    // The run goes on into a neighbour: the best window is a good guess, not proof of an end.
     t_c = densest_window(grid, cyl, ts, best_first, best_last);
+    placement.observed = false;
+    placement.uncertainty_mm = 0.5 * (extent - L);
   } else {
     const int hi = strength(end_evidence(grid, cyl, t_hi, +1, params)), lo = strength(end_evidence(grid, cyl, t_lo, -1, params));
     if (hi > lo) {
@@ -265,6 +269,7 @@ void place_along_axis(const HeightGrid& grid, Cylinder& cyl, const ModelParams& 
       placement.observed = false;
       placement.uncertainty_mm = 2 * slack;
     }
+    placement.guessed = !placement.observed;
   }
   cyl.center_mm += t_c * a;
   placement.run_lo = t_lo - t_c;
@@ -378,6 +383,7 @@ FitResult fit_pellet(const HeightGrid& grid, const Cylinder& initial, const Mode
   }
   result.pose = cyl;
   result.axial_observed = placement.observed;
+  result.axial_guessed = placement.guessed;
   result.axial_uncertainty_mm = placement.uncertainty_mm;
   result.run_lo_mm = placement.run_lo;
   result.run_hi_mm = placement.run_hi;
@@ -409,7 +415,7 @@ FitResult fit_pellet(const HeightGrid& grid, const Cylinder& initial, const Mode
                      result.rms_mm <= params.max_fit_rms_mm &&
                      see_through <= params.max_see_through_share;
   // Of two fits of one pellet the one that explains the points better wins.
-  result.score = result.support_cells * (1.0 - 2.0 * see_through) * (result.axial_observed ? 1.0 : 0.7) /
+  result.score = result.support_cells * (1.0 - 2.0 * see_through) * (result.axial_guessed ? 0.7 : 1.0) /
                  (1.0 + result.rms_mm / 0.05) / (1.0 + result.rim_rms_mm / 0.1);
   return result;
 }

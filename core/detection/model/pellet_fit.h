@@ -23,6 +23,7 @@ struct FitResult {
   // Position along the axis when the top cap is not seen: it rests on a real end in the data (or
   // the full extent) when `axial_observed`; otherwise it is a guess within +- axial_uncertainty_mm.
   bool axial_observed = true;
+  bool axial_guessed = false;  // placed from a shadowed end or the middle: may slide along the axis
   double axial_uncertainty_mm = 0;
   double run_lo_mm = 0, run_hi_mm = 0;  // the observed mantle run along the axis, from the centre
   Exposure exposure;
