@@ -32,6 +32,7 @@
 #include "daemon/notify/watchdog.h"
 #include "daemon/operator/cell_backend.h"
 #include "daemon/operator/cell_events.h"
+#include "daemon/operator/listen_socket.h"
 #include "daemon/operator/operator_server.h"
 #include "daemon/operator/peer_policy.h"
 #include "daemon/state/file_journal_store.h"
@@ -183,6 +184,8 @@ sigset_t block_termination_signals() {
 }
 
 int serve(const Options& options, const CellConfig& config, const Notifier& notifier, const sigset_t& signals) {
+  // Before the journal is opened (it may repair a torn tail) or a device port is bound.
+  refuse_if_live(config.daemon.socket_path);
   state::FileJournalStore store(config.daemon.state_dir);
   for (const auto& warning : store.warnings()) spdlog::warn("journal: {}", warning);
   spdlog::info("state directory {}", config.daemon.state_dir);

@@ -54,7 +54,21 @@ void clear_stale_socket(const std::string& path) {
   }
 }
 
+bool accepts_connections(const std::string& path) {
+  const int probe = socket(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0);
+  if (probe < 0) return false;
+  const sockaddr_un address = address_of(path);
+  const bool live = connect(probe, reinterpret_cast<const sockaddr*>(&address), sizeof address) == 0;
+  close(probe);
+  return live;
+}
+
 }  // namespace
+
+void refuse_if_live(const std::string& path) {
+  address_of(path);  // a path too long is a config error, whatever is there
+  if (accepts_connections(path)) throw Error("another daemon is listening on " + path + "; refusing to start");
+}
 
 int open_listen_socket(const std::string& path, std::optional<gid_t> group) {
   const sockaddr_un address = address_of(path);

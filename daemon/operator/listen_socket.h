@@ -9,6 +9,10 @@
 
 namespace pelletcell::daemon {
 
+// Throws Error when a daemon accepts connections on path (checked before the devices are
+// opened, so a second daemon fails on this clear cause, not on a busy RSI port).
+void refuse_if_live(const std::string& path);
+
 // Listening fd (non-blocking, close-on-exec). Throws Error naming the path and the cause.
 int open_listen_socket(const std::string& path, std::optional<gid_t> group);
 
