@@ -37,14 +37,17 @@ TEST_CASE("demo: a 10-pellet bin emptied end to end through pelletcell-sim and p
                               out.string() + " > " + console.string() + " 2>&1";
   const int status = std::system(command.c_str());
   const std::string printed = read_text(console);
-  INFO(printed);
-  INFO("sim.log:\n" << read_text(out / "sim.log").substr(0, 4000));
-  INFO("daemon.log (tail):\n" << [&] {
-    const std::string log = read_text(out / "daemon.log");
-    return log.size() > 3000 ? log.substr(log.size() - 3000) : log;
-  }());
-  REQUIRE(WIFEXITED(status));
-  CHECK(WEXITSTATUS(status) == 0);
+  {
+    // Logs once, on the first failure: the demo's console (with its report), then the children's.
+    INFO(printed);
+    INFO("sim.log:\n" << read_text(out / "sim.log").substr(0, 3000));
+    INFO("daemon.log (tail):\n" << [&] {
+      const std::string log = read_text(out / "daemon.log");
+      return log.size() > 3000 ? log.substr(log.size() - 3000) : log;
+    }());
+    REQUIRE(WIFEXITED(status));
+    REQUIRE(WEXITSTATUS(status) == 0);
+  }
 
   REQUIRE(fs::exists(out / "report.json"));
   REQUIRE(fs::exists(out / "truth.json"));
