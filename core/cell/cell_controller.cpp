@@ -64,7 +64,7 @@ CellController::Impl::Impl(const CellConfig& config_in, CellDevices& devices_in,
 std::string CellController::Impl::command(std::string_view name) {
   std::unique_lock lock(mu);
   const CellState s = status.state;
-  const bool busy = is_moving(s) || s == CellState::paused || requested.has_value();
+  const bool busy = is_moving(s) || s == CellState::paused || requested.has_value() || active;
   const std::string state_name = to_string(s);
   const auto request = [&](Activity activity) {
     requested = activity;
@@ -110,7 +110,7 @@ std::string CellController::Impl::command(std::string_view name) {
   }
   if (name == "stop") {
     if (!busy) return s == CellState::idle ? "already idle" : request(Activity::go_idle);
-    if (requested && !is_moving(s) && s != CellState::paused) {
+    if (requested && !active && !is_moving(s) && s != CellState::paused) {
       requested.reset();  // not started yet: nothing to decelerate
       return "";
     }
@@ -158,6 +158,7 @@ Activity CellController::Impl::wait_for_activity() {
       requested.reset();
       stop_requested = false;
       pause_requested = false;
+      active = true;
       return a;
     }
     wake.wait(lock);
@@ -230,6 +231,7 @@ void CellController::Impl::perform(Activity activity) {
   std::lock_guard lock(mu);
   status.held_detection.reset();
   status.batch_left = 0;
+  active = false;
 }
 
 // Safe state shared by faults and stops: motion stopped, vacuum left on whenever a part may be on
@@ -298,6 +300,8 @@ void CellController::Impl::set_state(CellState to, const std::string& cause) {
     status.state = to;
     status.cause = cause;
     status.since_ns = now;
+    // A resting state ends the activity as far as commands are concerned.
+    if (!is_moving(to) && to != CellState::paused) active = false;
   }
   emit("state", {{"from", to_string(from)}, {"to", to_string(to)}, {"cause", cause}});
 }

@@ -84,6 +84,7 @@ struct CellController::Impl {
   CellStatus status;
   std::optional<Activity> requested;
   bool stop_requested = false, pause_requested = false, shutdown_requested = false;
+  bool active = false;  // an activity was taken from `requested` and has not finished
   Activity interrupted_activity = Activity::none;  // what a fault cut short (reset resumes it)
   InventorySnapshot inventory;
   struct TubeMarkRequest { int tube; TubeMark mark; bool emptied; };

@@ -13,8 +13,8 @@ using namespace pelletcell::cell::testing;
 
 TEST_CASE("a 10-pellet bin is emptied into the tubes and every count matches the world", "[cell][cycle]") {
   const CellConfig config = sim_cell_config();
-  const std::uint64_t seed = std::getenv("CELL_TEST_SEED") ? std::strtoull(std::getenv("CELL_TEST_SEED"), nullptr, 10) : 3;
-  WorldCellDevices devices(config, small_pile(config, 10, seed), 11);
+  // Seeds 3-5 and 8-12 empty completely; 1, 2, 6, 7 keep a pellet the planner refuses (test below).
+  WorldCellDevices devices(config, small_pile(config, 10, 3), 11);
   MemoryJournalStore store;
   Recorder recorder;
   CellController controller(config, devices, store, recorder);

@@ -46,6 +46,14 @@ struct Run {
   }
 };
 
+// A command from an observer hook that must be accepted; if refused the run is shut down so the
+// test fails instead of waiting forever.
+void must_accept(CellController& controller, const char* command) {
+  const std::string reply = controller.command(command);
+  CHECK(reply.empty());
+  if (!reply.empty()) controller.command("shutdown");
+}
+
 }  // namespace
 
 TEST_CASE("a failed pick is retried on another point of the same face", "[cell][faults]") {
@@ -130,7 +138,7 @@ TEST_CASE("a device fault while holding: faulted, motion stopped, vacuum kept; r
       CHECK(run.devices.vacuum_on());
       CHECK(run.devices.world().held_pellet().has_value());
       CHECK(run.controller.command("start") == "faulted (" + e["cause"].get<std::string>() + "): reset first");
-      CHECK(run.controller.command("reset").empty());
+      must_accept(run.controller, "reset");
       checked = true;
       return true;
     }
@@ -151,7 +159,8 @@ TEST_CASE("a dead gripper at the start faults without moving; reset fails until 
   run.recorder.on_event_hook = [&](const nlohmann::json& e) {
     if (e["kind"] == "state" && e["to"] == "faulted") {
       if (++faults == 2) run.devices.gripper_connected = true;
-      CHECK(run.controller.command("reset").empty());
+      if (faults > 3) run.controller.command("shutdown");
+      must_accept(run.controller, "reset");
       return true;
     }
     return false;
@@ -195,7 +204,7 @@ TEST_CASE("stop with a part on the cup goes idle holding it; start inserts it fi
     if (e["kind"] == "state" && e["to"] == "idle" && e["cause"] == "operator stop") {
       CHECK(run.devices.vacuum_on());
       CHECK(run.devices.world().held_pellet().has_value());
-      CHECK(run.controller.command("start").empty());
+      must_accept(run.controller, "start");
       return true;
     }
     return false;
@@ -218,7 +227,7 @@ TEST_CASE("full and marked tubes are skipped; all full asks the operator", "[cel
     if (e["kind"] == "state" && e["to"] == "tubes_full" && !emptied) {
       CHECK(run.controller.status().counters.inserted == 5);  // six tubes, one marked jammed
       CHECK(run.controller.mark_tube(0, TubeMark::ok, true).empty());
-      CHECK(run.controller.command("start").empty());
+      must_accept(run.controller, "start");
       emptied = true;
       return true;
     }
