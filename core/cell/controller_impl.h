@@ -54,6 +54,7 @@ struct CellController::Impl {
   void resolve_open_step();
   PlannedScan scan_and_plan(int pass);
   bool bin_looks_empty(const PlannedScan& scan) const;
+  void refuse_unreachable_releases(PlannedScan& scan) const;
   // The part on the cup after the lift, or nothing (every attempt failed, or it dropped).
   std::optional<HeldPart> pick(const PlannedScan& scan, int detection);
   enum class InsertOutcome { inserted, dropped, no_tube };

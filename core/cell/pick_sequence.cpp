@@ -118,6 +118,7 @@ PlannedScan CellController::Impl::scan_and_plan(int pass) {
   out.detections = detector->detect(data.cloud, detection_params);
   const std::vector<double> exposed = exposed_fractions(data.cloud, out.detections, pick_params);
   out.plan = plan_picks(out.detections, exposed, pick_params);
+  refuse_unreachable_releases(out);
   const double compute_ms = ms_between(t0, devices.now_ns());
   out.points_above_floor = points_above_floor_cells(data.cloud, config.bin);
 
@@ -142,6 +143,33 @@ PlannedScan CellController::Impl::scan_and_plan(int pass) {
                 {"not_pickable", not_pickable}});
   observer.on_scan(out.index, data, out.detections, out.plan);
   return out;
+}
+
+// A pellet the robot could pick but not put upright over a tube (the turn from the RSI start
+// orientation beyond robot.max_correction_angle) is not picked: holding it would end in a fault
+// with a part on the cup. It leaves the batch with the reason.
+void CellController::Impl::refuse_unreachable_releases(PlannedScan& scan) const {
+  const Eigen::Matrix3d R_start = (to_isometry(config.robot.rsi_start) * to_isometry(config.gripper.T_flange_tcp)).linear();
+  const Eigen::Vector3d mouth = config.tubes.mouths_base_mm.empty() ? Eigen::Vector3d::Zero() : config.tubes.mouths_base_mm[0];
+  std::vector<int> batch;
+  for (int d : scan.plan.batch) {
+    const Detection& det = scan.detections[static_cast<std::size_t>(d)];
+    PickCandidate& pick = scan.plan.picks[static_cast<std::size_t>(d)];
+    const Eigen::Isometry3d T_pick = cup_on_face(pick.pick_point_mm, pick.approach, R_start);
+    const HeldPart part = held_part(T_pick, det.pose.center_mm, det.pose.axis.normalized());
+    const Eigen::Isometry3d T_release = release_pose(part, T_pick.linear(), mouth, config.pellet.length_mm,
+                                                     config.picking.tube_release_height_mm);
+    const double turn_deg = rotation_angle_deg(R_start, T_release.linear());
+    if (turn_deg > config.robot.max_correction_deg) {
+      pick.pickable = false;
+      pick.reason = "upright release turns the cup " + std::to_string(static_cast<int>(std::lround(turn_deg))) +
+                    " deg from the RSI start (robot.max_correction_angle " +
+                    std::to_string(static_cast<int>(std::lround(config.robot.max_correction_deg))) + ")";
+      continue;
+    }
+    batch.push_back(d);
+  }
+  scan.plan.batch = std::move(batch);
 }
 
 bool CellController::Impl::bin_looks_empty(const PlannedScan& scan) const {

@@ -79,3 +79,25 @@ TEST_CASE("a pellet the planner never accepts ends in nothing_pickable, not bin_
   }
   CHECK(scans.back()["pass"] == recovery);
 }
+
+TEST_CASE("a pellet that cannot be turned upright within the RSI correction limit is not picked", "[cell][cycle]") {
+  CellConfig config = sim_cell_config();
+  config.robot.max_correction_deg = 60;  // as config/sim-cell.yaml
+  WorldCellDevices devices(config, small_pile(config, 4, 5), 11);
+  MemoryJournalStore store;
+  Recorder recorder;
+  CellController controller(config, devices, store, recorder);
+  recorder.controller = &controller;
+  REQUIRE(controller.command("start").empty());
+  controller.run();
+  CHECK_FALSE(recorder.entered("faulted"));
+  int refused = 0;
+  for (const auto& scan : recorder.of_kind("scan"))
+    for (const auto& [detection, reason] : scan["not_pickable"].items())
+      refused += reason.get<std::string>().find("robot.max_correction_angle 60") != std::string::npos;
+  CHECK(refused > 0);
+  // Whatever it picked went in; what it refused is still in the bin, none on the cup.
+  CHECK(controller.status().counters.inserted == devices.inserted_in_tubes());
+  CHECK_FALSE(devices.world().held_pellet().has_value());
+  CHECK(devices.inserted_in_tubes() + static_cast<int>(devices.world().pile().pellets.size()) == 4);
+}

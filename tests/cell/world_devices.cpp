@@ -61,7 +61,13 @@ sim::CellWorldOptions world_options(const CellConfig& config) {
 
 }  // namespace
 
-CellConfig sim_cell_config() { return load_cell_config(PELLETCELL_SOURCE_DIR "/config/sim-cell.yaml"); }
+CellConfig sim_cell_config() {
+  CellConfig config = load_cell_config(PELLETCELL_SOURCE_DIR "/config/sim-cell.yaml");
+  // A mantle-held pellet is put upright with the cup horizontal, 90 deg from the RSI start; the
+  // file's 60 deg would leave every lying pellet in the bin (test_cycle checks that refusal).
+  config.robot.max_correction_deg = 100;
+  return config;
+}
 
 sim::Scene small_pile(const CellConfig& config, int pellets, std::uint64_t seed) {
   sim::PileOptions options;

@@ -70,7 +70,8 @@ class WorldCellDevices : public CellDevices {
   std::vector<sim::WorldEvent> events_;
 };
 
-// The simulated cell's config (config/sim-cell.yaml) and a small settled pile.
+// The simulated cell's config (config/sim-cell.yaml, with robot.max_correction_angle 100 so a
+// mantle pick can be turned upright) and a small settled pile.
 CellConfig sim_cell_config();
 sim::Scene small_pile(const CellConfig& config, int pellets, std::uint64_t seed);
 
