@@ -126,6 +126,17 @@ const Scene& CellWorld::pile() const {
   return pile_;
 }
 
+namespace {
+// Where a sealed pellet sits in cup coordinates once the vacuum pulls it on: the face against the
+// cup lip. A cup that lifts off within the seal tolerance (up to 1 mm) still carries the part at
+// contact, not where it was left behind; a lateral offset stays as it was.
+Eigen::Isometry3d pellet_on_cup(const Eigen::Isometry3d& T_base_tcp, const Cylinder& pellet, const SealCheck& check) {
+  Eigen::Isometry3d T_tcp_pellet = T_base_tcp.inverse() * pellet_frame(pellet);
+  T_tcp_pellet.pretranslate(Eigen::Vector3d(0, 0, -check.distance_mm));
+  return T_tcp_pellet;
+}
+}  // namespace
+
 std::optional<CellWorld::Seal> CellWorld::find_seal(const Eigen::Isometry3d& T_base_tcp) const {
   std::optional<Seal> best;
   for (const PelletTruth& p : pile_.pellets) {
@@ -142,7 +153,7 @@ void CellWorld::update_seal(const Eigen::Isometry3d& T_base_tcp, bool vacuum_on,
   if (sealed_on_) {
     const int id = *sealed_on_;
     if (seal && seal->id == id) {
-      T_tcp_pellet_ = T_base_tcp.inverse() * pellet_frame(find_in_pile(id)->pose);
+      T_tcp_pellet_ = pellet_on_cup(T_base_tcp, find_in_pile(id)->pose, seal->check);
       return;
     }
     sealed_on_.reset();
@@ -157,7 +168,7 @@ void CellWorld::update_seal(const Eigen::Isometry3d& T_base_tcp, bool vacuum_on,
   }
   if (seal) {
     sealed_on_ = seal->id;
-    T_tcp_pellet_ = T_base_tcp.inverse() * pellet_frame(find_in_pile(seal->id)->pose);
+    T_tcp_pellet_ = pellet_on_cup(T_base_tcp, find_in_pile(seal->id)->pose, seal->check);
     emit(WorldEventKind::sealed, seal->id, -1, Eigen::Vector3d::Zero(),
          seal->check.face == PelletFace::cap ? "cap" : "mantle");
   }

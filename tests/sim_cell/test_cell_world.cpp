@@ -59,6 +59,21 @@ TEST_CASE("scripted pick: sealed cap gives vacuum ok, lift holds, aligned tube t
   CHECK(world.drain_events().empty());
 }
 
+TEST_CASE("a cup sealed short of the face carries the part at contact, not where it lay", "[sim_cell][world]") {
+  CellWorld world(test_pile(), test_config(), CellWorldOptions{}, 7);
+  Script s{world};
+  s.start(cup_at({480, 0, 150}));
+  s.move(cup_at({480, 0, 116.8}), 200, false);  // 0.8 mm above the cap: inside the 1 mm tolerance
+  REQUIRE(world.sealed_pellet() == 1);
+  for (int i = 0; i < 20; ++i) s.hold(4, true);
+  REQUIRE(world.vacuum_ok());
+  s.move(cup_at({480, 0, 200}), 200, true);
+  REQUIRE(world.held_pellet() == 1);
+  // The cap (8 mm above the centre) against the cup lip: without that it would hang 0.8 mm low
+  // and 1 mm low after a lift that broke the seal at the tolerance, which jams a 0.3 mm bore.
+  CHECK(world.held_pose()->center_mm.isApprox(Eigen::Vector3d(480, 0, 192), 1e-9));
+}
+
 TEST_CASE("misplaced cup: 3 mm off the cap centre or over a gap never gives vacuum ok", "[sim_cell][world]") {
   for (const Eigen::Vector3d& at : {Eigen::Vector3d(483, 0, 116), Eigen::Vector3d(480, 3, 116),
                                     Eigen::Vector3d(500, 0, 116)}) {
