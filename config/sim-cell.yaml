@@ -65,7 +65,7 @@ robot:
   max_angular_jerk_deg_s3: 1800
   max_step: 2.0                 # per RSI cycle
   max_correction: 800           # from the RSI start pose
-  max_correction_angle: 60
+  max_correction_angle: 100     # a mantle-picked pellet is turned upright (90 deg) over the tube
   workspace: {x_min: 300, x_max: 800, y_min: -300, y_max: 300, z_min: 100, z_max: 700}
   home: {x: 500, y: 0, z: 500, a: 0, b: 0, c: 180}
   rsi_start: {x: 500, y: 0, z: 500, a: 0, b: 0, c: 180}

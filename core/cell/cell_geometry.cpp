@@ -1,8 +1,14 @@
 // Pose arithmetic of the pick sequence (see cell_geometry.h).
 #include "core/cell/cell_geometry.h"
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <numbers>
+#include <string>
+
+#include "core/geometry/kuka.h"
+#include "core/motion/correction.h"
 
 namespace pelletcell::cell {
 
@@ -59,6 +65,80 @@ Eigen::Isometry3d release_pose(const HeldPart& part, const Eigen::Matrix3d& R_cu
   T.linear() = Eigen::Quaterniond(R).normalized().toRotationMatrix();
   T.translation() = center - T.linear() * part.center_tcp_mm;
   return T;
+}
+
+Reach reach_from_config(const CellConfig& config) {
+  Reach reach;
+  reach.T_flange_tcp = to_isometry(config.gripper.T_flange_tcp);
+  reach.T_base_flange_rsi_start = to_isometry(config.robot.rsi_start);
+  reach.workspace = config.robot.workspace;
+  reach.max_correction_mm = config.robot.max_correction_mm;
+  reach.max_correction_deg = config.robot.max_correction_deg;
+  return reach;
+}
+
+namespace {
+std::string outside(const char* axis, double value, double lo, double hi) {
+  char text[160];
+  std::snprintf(text, sizeof text, "flange %s %.1f outside the workspace [%.1f, %.1f]", axis, value, lo, hi);
+  return text;
+}
+}  // namespace
+
+std::string unreachable_because(const Eigen::Isometry3d& T_base_tcp, const Reach& reach) {
+  const Eigen::Isometry3d T_base_flange = T_base_tcp * reach.T_flange_tcp.inverse();
+  const Eigen::Vector3d p = T_base_flange.translation();
+  const WorkspaceBox& w = reach.workspace;
+  const double m = reach.margin_mm;
+  if (p.x() < w.x_min_mm + m || p.x() > w.x_max_mm - m) return outside("x", p.x(), w.x_min_mm, w.x_max_mm);
+  if (p.y() < w.y_min_mm + m || p.y() > w.y_max_mm - m) return outside("y", p.y(), w.y_min_mm, w.y_max_mm);
+  if (p.z() < w.z_min_mm + m || p.z() > w.z_max_mm - m) return outside("z", p.z(), w.z_min_mm, w.z_max_mm);
+  const double offset_mm = (p - reach.T_base_flange_rsi_start.translation()).norm();
+  if (offset_mm > reach.max_correction_mm - m) {
+    return "correction " + std::to_string(static_cast<int>(std::lround(offset_mm))) +
+           " mm from the RSI start (robot.max_correction " +
+           std::to_string(static_cast<int>(std::lround(reach.max_correction_mm))) + ")";
+  }
+  const double turn_deg = rotation_angle_deg(reach.T_base_flange_rsi_start.linear(), T_base_flange.linear());
+  // The controller's RSI context limits each of A, B, C of the correction, not only the angle.
+  const KukaFrame correction = correction_between(reach.T_base_flange_rsi_start, T_base_flange);
+  const double abc_max_deg =
+      std::max({std::abs(correction.a_deg), std::abs(correction.b_deg), std::abs(correction.c_deg)});
+  if (std::max(turn_deg, abc_max_deg) > reach.max_correction_deg - reach.margin_deg) {
+    return "turn " + std::to_string(static_cast<int>(std::lround(std::max(turn_deg, abc_max_deg)))) +
+           " deg from the RSI start (robot.max_correction_angle " +
+           std::to_string(static_cast<int>(std::lround(reach.max_correction_deg))) + ")";
+  }
+  return {};
+}
+
+std::optional<Eigen::Isometry3d> reachable_release_pose(const HeldPart& part, const Eigen::Matrix3d& R_current,
+                                                        const Eigen::Vector3d& mouth_base_mm, double pellet_length_mm,
+                                                        double release_height_mm, double above_z_mm,
+                                                        const Reach& reach) {
+  std::optional<Eigen::Isometry3d> best;
+  double best_turn_deg = 0;
+  const Eigen::Vector3d axis_now = R_current * part.axis_tcp;
+  for (const double end : {1.0, -1.0}) {
+    // Upright with this end up, then any turn about the vertical: the part's axis stays vertical.
+    const Eigen::Matrix3d R_upright =
+        Eigen::Quaterniond::FromTwoVectors(axis_now, Eigen::Vector3d(0, 0, end)).toRotationMatrix() * R_current;
+    for (int step = 0; step < 36; ++step) {
+      const double yaw_rad = step * 10.0 * std::numbers::pi / 180.0;
+      const Eigen::Matrix3d R = Eigen::AngleAxisd(yaw_rad, Eigen::Vector3d::UnitZ()).toRotationMatrix() * R_upright;
+      // release_pose of this rotation: it is already upright, so release_pose keeps it.
+      const Eigen::Isometry3d T = release_pose(part, R, mouth_base_mm, pellet_length_mm, release_height_mm);
+      Eigen::Isometry3d T_above = T;
+      T_above.translation().z() = std::max(above_z_mm, T.translation().z());
+      if (!unreachable_because(T, reach).empty() || !unreachable_because(T_above, reach).empty()) continue;
+      const double turn_deg = rotation_angle_deg(R_current, T.linear());
+      if (!best || turn_deg < best_turn_deg) {
+        best = T;
+        best_turn_deg = turn_deg;
+      }
+    }
+  }
+  return best;
 }
 
 double rotation_angle_deg(const Eigen::Matrix3d& a, const Eigen::Matrix3d& b) {

@@ -3,8 +3,10 @@
 // about its axis as little as possible from where it is), the retry points on a face, the held
 // part in cup coordinates and the pose that puts it upright over a tube mouth.
 #include <Eigen/Geometry>
+#include <optional>
 #include <vector>
 
+#include "core/config/cell_config.h"
 #include "core/detection/detector.h"
 #include "core/picking/pick_planner.h"
 
@@ -37,6 +39,31 @@ HeldPart held_part(const Eigen::Isometry3d& T_base_tcp, const Eigen::Vector3d& c
 Eigen::Isometry3d release_pose(const HeldPart& part, const Eigen::Matrix3d& R_current,
                                const Eigen::Vector3d& mouth_base_mm, double pellet_length_mm,
                                double release_height_mm);
+
+// What the robot can reach with the cup: the flange (cup pose times T_flange_tcp^-1) inside the
+// workspace box and within the total correction limits of the RSI start pose, as the motion
+// layer checks them (core/motion/limits.h).
+struct Reach {
+  Eigen::Isometry3d T_flange_tcp = Eigen::Isometry3d::Identity();
+  Eigen::Isometry3d T_base_flange_rsi_start = Eigen::Isometry3d::Identity();
+  WorkspaceBox workspace;
+  double max_correction_mm = 800;
+  double max_correction_deg = 60;
+  double margin_mm = 2;   // stay this far inside the box
+  double margin_deg = 1;  // and this far inside the angle limit
+};
+Reach reach_from_config(const CellConfig& config);
+// Empty when reachable, else what is exceeded (e.g. "flange x 829.6 outside the workspace").
+std::string unreachable_because(const Eigen::Isometry3d& T_base_tcp, const Reach& reach);
+
+// Among the poses that hold the part upright over the mouth (release_pose with either end down,
+// turned by any multiple of 10 deg about the vertical through the part), the one nearest to
+// R_current for which both it and the same pose raised to above_z_mm are reachable. Empty when
+// none is.
+std::optional<Eigen::Isometry3d> reachable_release_pose(const HeldPart& part, const Eigen::Matrix3d& R_current,
+                                                        const Eigen::Vector3d& mouth_base_mm, double pellet_length_mm,
+                                                        double release_height_mm, double above_z_mm,
+                                                        const Reach& reach);
 
 // Angle between two rotations, degrees.
 double rotation_angle_deg(const Eigen::Matrix3d& a, const Eigen::Matrix3d& b);

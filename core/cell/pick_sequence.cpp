@@ -145,26 +145,30 @@ PlannedScan CellController::Impl::scan_and_plan(int pass) {
   return out;
 }
 
-// A pellet the robot could pick but not put upright over a tube (the turn from the RSI start
-// orientation beyond robot.max_correction_angle) is not picked: holding it would end in a fault
-// with a part on the cup. It leaves the batch with the reason.
+// A pellet the robot could pick but not put upright over every tube (no release pose with the
+// flange inside the workspace and within the correction limits of the RSI start, e.g. a mantle
+// pick needs a 90 deg turn) is not picked: holding it would end in a fault with a part on the
+// cup. It leaves the batch with the reason.
 void CellController::Impl::refuse_unreachable_releases(PlannedScan& scan) const {
-  const Eigen::Matrix3d R_start = (to_isometry(config.robot.rsi_start) * to_isometry(config.gripper.T_flange_tcp)).linear();
-  const Eigen::Vector3d mouth = config.tubes.mouths_base_mm.empty() ? Eigen::Vector3d::Zero() : config.tubes.mouths_base_mm[0];
+  const Reach reach = reach_from_config(config);
+  const Eigen::Matrix3d R_start = (reach.T_base_flange_rsi_start * reach.T_flange_tcp).linear();
   std::vector<int> batch;
   for (int d : scan.plan.batch) {
     const Detection& det = scan.detections[static_cast<std::size_t>(d)];
     PickCandidate& pick = scan.plan.picks[static_cast<std::size_t>(d)];
     const Eigen::Isometry3d T_pick = cup_on_face(pick.pick_point_mm, pick.approach, R_start);
     const HeldPart part = held_part(T_pick, det.pose.center_mm, det.pose.axis.normalized());
-    const Eigen::Isometry3d T_release = release_pose(part, T_pick.linear(), mouth, config.pellet.length_mm,
-                                                     config.picking.tube_release_height_mm);
-    const double turn_deg = rotation_angle_deg(R_start, T_release.linear());
-    if (turn_deg > config.robot.max_correction_deg) {
+    std::string why;
+    for (std::size_t tube = 0; tube < config.tubes.mouths_base_mm.size() && why.empty(); ++tube) {
+      if (!reachable_release_pose(part, T_pick.linear(), config.tubes.mouths_base_mm[tube], config.pellet.length_mm,
+                                  config.picking.tube_release_height_mm, config.picking.transfer_height_mm, reach)) {
+        why = "no reachable upright release over tube " + std::to_string(tube) +
+              " (workspace, robot.max_correction, robot.max_correction_angle)";
+      }
+    }
+    if (!why.empty()) {
       pick.pickable = false;
-      pick.reason = "upright release turns the cup " + std::to_string(static_cast<int>(std::lround(turn_deg))) +
-                    " deg from the RSI start (robot.max_correction_angle " +
-                    std::to_string(static_cast<int>(std::lround(config.robot.max_correction_deg))) + ")";
+      pick.reason = why;
       continue;
     }
     batch.push_back(d);
@@ -254,8 +258,15 @@ CellController::Impl::InsertOutcome CellController::Impl::insert_held(const Held
     return InsertOutcome::dropped;
   }
   const Eigen::Vector3d mouth = config.tubes.mouths_base_mm[static_cast<std::size_t>(*tube)];
-  const Eigen::Isometry3d T_release = release_pose(part, devices.tcp_pose().linear(), mouth,
-                                                   config.pellet.length_mm, config.picking.tube_release_height_mm);
+  const std::optional<Eigen::Isometry3d> T_reachable =
+      reachable_release_pose(part, devices.tcp_pose().linear(), mouth, config.pellet.length_mm,
+                             config.picking.tube_release_height_mm, config.picking.transfer_height_mm,
+                             reach_from_config(config));
+  if (!T_reachable) {
+    throw LimitError("no reachable upright release of " + which +
+                     " (workspace, robot.max_correction, robot.max_correction_angle)");
+  }
+  const Eigen::Isometry3d T_release = *T_reachable;
   Eigen::Isometry3d T_above = T_release;
   T_above.translation().z() = std::max(config.picking.transfer_height_mm, T_release.translation().z());
   move(T_above, transfer_speed());

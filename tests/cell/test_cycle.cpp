@@ -82,7 +82,7 @@ TEST_CASE("a pellet the planner never accepts ends in nothing_pickable, not bin_
 
 TEST_CASE("a pellet that cannot be turned upright within the RSI correction limit is not picked", "[cell][cycle]") {
   CellConfig config = sim_cell_config();
-  config.robot.max_correction_deg = 60;  // as config/sim-cell.yaml
+  config.robot.max_correction_deg = 60;  // a 90 deg turn upright is beyond it
   WorldCellDevices devices(config, small_pile(config, 4, 5), 11);
   MemoryJournalStore store;
   Recorder recorder;
@@ -94,7 +94,7 @@ TEST_CASE("a pellet that cannot be turned upright within the RSI correction limi
   int refused = 0;
   for (const auto& scan : recorder.of_kind("scan"))
     for (const auto& [detection, reason] : scan["not_pickable"].items())
-      refused += reason.get<std::string>().find("robot.max_correction_angle 60") != std::string::npos;
+      refused += reason.get<std::string>().find("no reachable upright release") != std::string::npos;
   CHECK(refused > 0);
   // Whatever it picked went in; what it refused is still in the bin, none on the cup.
   CHECK(controller.status().counters.inserted == devices.inserted_in_tubes());

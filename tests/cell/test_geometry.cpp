@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "core/cell/cell_geometry.h"
+#include "core/config/config_loader.h"
 #include "core/geometry/kuka.h"
 
 using namespace pelletcell;
@@ -66,4 +67,34 @@ TEST_CASE("a held part is put upright over the mouth, its bottom at the release 
     CHECK(centre.isApprox(Eigen::Vector3d(700, 12, 180 + 5 + 8), 1e-9));
     CHECK(rotation_angle_deg(T_pick.linear(), T.linear()) == Approx(90).epsilon(1e-9));
   }
+}
+
+TEST_CASE("the upright release is chosen inside the workspace and the correction limits", "[cell][geometry]") {
+  CellConfig config = load_cell_config(PELLETCELL_SOURCE_DIR "/config/sim-cell.yaml");
+  const Reach reach = reach_from_config(config);
+  const Eigen::Vector3d mouth = config.tubes.mouths_base_mm[0];
+  const Eigen::Isometry3d T_pick = to_isometry(KukaFrame{520, 0, 112, 0, 0, 180});  // cup down on a lying pellet
+  int naive_unreachable = 0;
+  for (int heading_deg = 0; heading_deg < 360; heading_deg += 15) {
+    INFO("pellet axis heading " << heading_deg << " deg");
+    const double h = heading_deg * M_PI / 180.0;
+    const HeldPart part = held_part(T_pick, {520, 0, 106}, Eigen::Vector3d(std::cos(h), std::sin(h), 0));
+    const std::optional<Eigen::Isometry3d> T = reachable_release_pose(part, T_pick.linear(), mouth, 16, 5, 300, reach);
+    REQUIRE(T.has_value());
+    CHECK(unreachable_because(*T, reach).empty());
+    const Eigen::Vector3d axis = T->linear() * part.axis_tcp;
+    CHECK(std::abs(axis.z()) == Approx(1).epsilon(1e-9));
+    CHECK((*T * part.center_tcp_mm).head<2>().isApprox(mouth.head<2>(), 1e-9));
+    Eigen::Isometry3d T_above = *T;
+    T_above.translation().z() = 300;
+    CHECK(unreachable_because(T_above, reach).empty());
+    // The plain nearest rotation (flange 150 mm behind the cup, wherever that falls).
+    naive_unreachable += !unreachable_because(release_pose(part, T_pick.linear(), mouth, 16, 5), reach).empty();
+
+    Reach tight = reach;
+    tight.max_correction_deg = 60;  // a 90 deg turn upright cannot meet it
+    CHECK_FALSE(reachable_release_pose(part, T_pick.linear(), mouth, 16, 5, 300, tight).has_value());
+    CHECK_THAT(unreachable_because(*T, tight), Catch::Contains("robot.max_correction_angle 60"));
+  }
+  CHECK(naive_unreachable > 0);  // the choice matters for some headings
 }

@@ -64,7 +64,7 @@ sim::CellWorldOptions world_options(const CellConfig& config) {
 CellConfig sim_cell_config() {
   CellConfig config = load_cell_config(PELLETCELL_SOURCE_DIR "/config/sim-cell.yaml");
   // A mantle-held pellet is put upright with the cup horizontal, 90 deg from the RSI start; the
-  // file's 60 deg would leave every lying pellet in the bin (test_cycle checks that refusal).
+  // file allows 100 deg; 60 would leave every lying pellet in the bin (test_cycle checks that).
   config.robot.max_correction_deg = 100;
   return config;
 }

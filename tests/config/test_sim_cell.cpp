@@ -74,7 +74,7 @@ TEST_CASE("sim-cell.yaml robot section", "[config]") {
   CHECK(r.max_angular_jerk_deg_s3 == 1800);
   CHECK(r.max_step_mm == 2.0);
   CHECK(r.max_correction_mm == 800);
-  CHECK(r.max_correction_deg == 60);
+  CHECK(r.max_correction_deg == 100);
   CHECK(r.workspace.x_min_mm == 300);
   CHECK(r.workspace.x_max_mm == 800);
   CHECK(r.workspace.y_min_mm == -300);
