@@ -104,6 +104,7 @@ std::string unreachable_because(const Eigen::Isometry3d& T_base_tcp, const Reach
   const KukaFrame correction = correction_between(reach.T_base_flange_rsi_start, T_base_flange);
   const double abc_max_deg =
       std::max({std::abs(correction.a_deg), std::abs(correction.b_deg), std::abs(correction.c_deg)});
+
   if (std::max(turn_deg, abc_max_deg) > reach.max_correction_deg - reach.margin_deg) {
     return "turn " + std::to_string(static_cast<int>(std::lround(std::max(turn_deg, abc_max_deg)))) +
            " deg from the RSI start (robot.max_correction_angle " +
@@ -112,27 +113,55 @@ std::string unreachable_because(const Eigen::Isometry3d& T_base_tcp, const Reach
   return {};
 }
 
+namespace {
+// The slerp from R_from to R_to (what a linear move does) keeps every correction reachable.
+bool rotation_path_reachable(const Eigen::Isometry3d& T_base_tcp_from, const Eigen::Matrix3d& R_to, const Reach& reach) {
+  const Eigen::Quaterniond q_from(T_base_tcp_from.linear()), q_to(R_to);
+  constexpr int kSamples = 12;
+  for (int k = 1; k < kSamples; ++k) {
+    Eigen::Isometry3d T = T_base_tcp_from;
+    T.linear() = q_from.slerp(static_cast<double>(k) / kSamples, q_to).toRotationMatrix();
+    if (!unreachable_because(T, reach).empty()) return false;
+  }
+  return true;
+}
+}  // namespace
+
 std::optional<Eigen::Isometry3d> reachable_release_pose(const HeldPart& part, const Eigen::Matrix3d& R_current,
                                                         const Eigen::Vector3d& mouth_base_mm, double pellet_length_mm,
                                                         double release_height_mm, double above_z_mm,
                                                         const Reach& reach) {
   std::optional<Eigen::Isometry3d> best;
   double best_turn_deg = 0;
+  // Where the move to the release starts: the current rotation (the controller is at transfer
+  // height when it asks); its position only matters for the workspace, which is convex.
+  Eigen::Isometry3d T_from = Eigen::Isometry3d::Identity();
+  T_from.linear() = R_current;
+  T_from.translation() = mouth_base_mm;
+  T_from.translation().z() = above_z_mm;
   const Eigen::Vector3d axis_now = R_current * part.axis_tcp;
-  for (const double end : {1.0, -1.0}) {
-    // Upright with this end up, then any turn about the vertical: the part's axis stays vertical.
-    const Eigen::Matrix3d R_upright =
-        Eigen::Quaterniond::FromTwoVectors(axis_now, Eigen::Vector3d(0, 0, end)).toRotationMatrix() * R_current;
-    for (int step = 0; step < 36; ++step) {
-      const double yaw_rad = step * 10.0 * std::numbers::pi / 180.0;
-      const Eigen::Matrix3d R = Eigen::AngleAxisd(yaw_rad, Eigen::Vector3d::UnitZ()).toRotationMatrix() * R_upright;
-      // release_pose of this rotation: it is already upright, so release_pose keeps it.
-      const Eigen::Isometry3d T = release_pose(part, R, mouth_base_mm, pellet_length_mm, release_height_mm);
-      Eigen::Isometry3d T_above = T;
-      T_above.translation().z() = std::max(above_z_mm, T.translation().z());
-      if (!unreachable_because(T, reach).empty() || !unreachable_because(T_above, reach).empty()) continue;
-      const double turn_deg = rotation_angle_deg(R_current, T.linear());
-      if (!best || turn_deg < best_turn_deg) {
+  for (int spin_step = 0; spin_step < 36; ++spin_step) {
+    // First a turn of the cup about the vertical (it points down when this matters: the held
+    // axis horizontal), which decides about which base axis the part is then tipped upright.
+    const Eigen::Matrix3d R_spin =
+        Eigen::AngleAxisd(spin_step * 10.0 * std::numbers::pi / 180.0, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    for (const double end : {1.0, -1.0}) {
+      const Eigen::Matrix3d R_upright =
+          Eigen::Quaterniond::FromTwoVectors(R_spin * axis_now, Eigen::Vector3d(0, 0, end)).toRotationMatrix() *
+          R_spin * R_current;
+      for (int yaw_step = 0; yaw_step < 36; yaw_step += 3) {
+        // Then any turn about the vertical through the part: its axis stays vertical.
+        const Eigen::Matrix3d R =
+            Eigen::AngleAxisd(yaw_step * 10.0 * std::numbers::pi / 180.0, Eigen::Vector3d::UnitZ()).toRotationMatrix() *
+            R_upright;
+        const double turn_deg = rotation_angle_deg(R_current, R);
+        if (best && turn_deg >= best_turn_deg) continue;
+        // release_pose of an upright rotation keeps the rotation and centres the part.
+        const Eigen::Isometry3d T = release_pose(part, R, mouth_base_mm, pellet_length_mm, release_height_mm);
+        Eigen::Isometry3d T_above = T;
+        T_above.translation().z() = std::max(above_z_mm, T.translation().z());
+        if (!unreachable_because(T, reach).empty() || !unreachable_because(T_above, reach).empty()) continue;
+        if (!rotation_path_reachable(T_from, R, reach)) continue;
         best = T;
         best_turn_deg = turn_deg;
       }

@@ -56,10 +56,11 @@ Reach reach_from_config(const CellConfig& config);
 // Empty when reachable, else what is exceeded (e.g. "flange x 829.6 outside the workspace").
 std::string unreachable_because(const Eigen::Isometry3d& T_base_tcp, const Reach& reach);
 
-// Among the poses that hold the part upright over the mouth (release_pose with either end down,
-// turned by any multiple of 10 deg about the vertical through the part), the one nearest to
-// R_current for which both it and the same pose raised to above_z_mm are reachable. Empty when
-// none is.
+// Among the poses that hold the part upright over the mouth (the cup first turned about the
+// vertical, then the part tipped upright with either end down, then turned about the vertical
+// through the part; 10 and 30 deg steps), the one nearest to R_current for which it, the same
+// pose raised to above_z_mm and the rotation path from R_current (at above_z_mm) are reachable.
+// Empty when none is.
 std::optional<Eigen::Isometry3d> reachable_release_pose(const HeldPart& part, const Eigen::Matrix3d& R_current,
                                                         const Eigen::Vector3d& mouth_base_mm, double pellet_length_mm,
                                                         double release_height_mm, double above_z_mm,

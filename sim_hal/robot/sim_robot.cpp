@@ -20,6 +20,13 @@
 
 namespace pelletcell::sim {
 namespace {
+double correction_turn_deg(const rsi::Six& from, const rsi::Six& to) {
+  const Eigen::Matrix3d R_from = kuka_rotation(from[3], from[4], from[5]);
+  const Eigen::Matrix3d R_to = kuka_rotation(to[3], to[4], to[5]);
+  return rad_to_deg(Eigen::AngleAxisd(R_from.transpose() * R_to).angle());
+}
+}  // namespace
+namespace {
 
 constexpr std::int64_t kNsPerMs = 1'000'000;
 
@@ -307,9 +314,13 @@ struct SimRobot::Impl {
             clamped = clamped || c != next[k];
             next[k] = c;
           }
-          for (std::size_t k = 0; k < 6; ++k) {
-            const double step_limit = k < 3 ? config.max_step_mm : config.max_step_deg;
-            if (std::fabs(next[k] - correction[k]) > step_limit) stop_reason = SimStopReason::correction_limit;
+          for (std::size_t k = 0; k < 3; ++k) {
+            if (std::fabs(next[k] - correction[k]) > config.max_step_mm) stop_reason = SimStopReason::correction_limit;
+          }
+          // A step of the rotation is judged as the turn it makes, not per A/B/C: near B = +-90
+          // (the ABC singularity) A and C swing while the tool turns smoothly, as on the real arm.
+          if (correction_turn_deg(correction, next) > config.max_step_deg) {
+            stop_reason = SimStopReason::correction_limit;
           }
           if (stop_reason == SimStopReason::none) correction = next;
           if (reply.has_stop && reply.stop && stop_reason == SimStopReason::none) {

@@ -342,3 +342,54 @@ TEST_CASE("the simulated controller attributes every late cycle to its own clock
   // SCHED_FIFO verified by the robot thread; granted to both or to neither (same process).
   CHECK(c.realtime_scheduling == link.driver.status().realtime_scheduling);
 }
+
+namespace {
+// Turns the tool about one fixed base axis through the ABC singularity (B = 90 deg on the way),
+// at `deg_per_cycle`, with an optional extra jump of the turn at one cycle.
+class TurnHandler : public RsiCycleHandler {
+ public:
+  TurnHandler(double deg_per_cycle, double total_deg) : step_deg_(deg_per_cycle), total_deg_(total_deg) {}
+  void on_cycle(const RsiCycle& cycle, RsiCommand& command) noexcept override {
+    double angle_deg = std::min(total_deg_, step_deg_ * static_cast<double>(cycle.cycle_in_session));
+    if (jump_at.load() != 0 && cycle.cycle_in_session >= jump_at.load()) angle_deg += 1.0;
+    const Eigen::Vector3d axis = Eigen::Vector3d(0.05, 1.0, 0.02).normalized();
+    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+    T.linear() = Eigen::AngleAxisd(pelletcell::deg_to_rad(angle_deg), axis).toRotationMatrix();
+    const pelletcell::KukaFrame abc = pelletcell::to_kuka(T);
+    command.cart_correction = {0, 0, 0, abc.a_deg, abc.b_deg, abc.c_deg};
+    if (std::abs(abc.b_deg) > max_b_deg.load()) max_b_deg.store(std::abs(abc.b_deg));
+    cycles.fetch_add(1);
+  }
+  std::atomic<std::uint64_t> jump_at{0};
+  std::atomic<double> max_b_deg{0};
+  std::atomic<std::uint64_t> cycles{0};
+
+ private:
+  double step_deg_, total_deg_;
+};
+}  // namespace
+
+TEST_CASE("the rotation step limit judges the turn, not A/B/C: a smooth turn through B = 90 passes") {
+  auto loose = [](SimRobotConfig& c) {
+    c.max_correction_deg = 180;  // only the step limit is under test
+  };
+  SECTION("0.15 deg per cycle through the singularity (A and C swing there) keeps the session") {
+    // Slow enough that a late cycle (two turns' worth in the next reply) stays within 0.5 deg.
+    TurnHandler handler(0.15, 100);
+    Link link(driver_settings(), &handler, loose);
+    link.robot->start();
+    REQUIRE(wait_cycles(*link.robot, 800));
+    INFO("stop reason: " << to_string(link.robot->counters().stop_reason));
+    CHECK(handler.max_b_deg.load() > 85);  // it went through the singular region
+    CHECK(link.robot->running());
+    CHECK(link.robot->counters().stop_reason == SimStopReason::none);
+  }
+  SECTION("a 1 deg jump of the turn trips it") {
+    TurnHandler handler(0.1, 20);
+    handler.jump_at = 100;
+    Link link(driver_settings(), &handler, loose);
+    link.robot->start();
+    REQUIRE(wait_until([&] { return !link.robot->running(); }));
+    CHECK(link.robot->counters().stop_reason == SimStopReason::correction_limit);
+  }
+}
