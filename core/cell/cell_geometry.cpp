@@ -32,6 +32,34 @@ Eigen::Isometry3d cup_on_face(const Eigen::Vector3d& p_base, const Eigen::Vector
   return T;
 }
 
+Eigen::Isometry3d cup_for_pick(const Eigen::Vector3d& p_base, const Eigen::Vector3d& approach,
+                               const Eigen::Vector3d& pellet_axis_base, const Eigen::Matrix3d& R_current,
+                               const Eigen::Matrix3d& R_base_tcp_start) {
+  const Eigen::Isometry3d T_nearest = cup_on_face(p_base, approach, R_current);
+  const Eigen::Vector3d axis = pellet_axis_base.normalized();
+  if (std::abs(axis.z()) > std::cos(deg_to_rad(30))) return T_nearest;  // stays near upright: no tipping
+  const Eigen::Vector3d z_cup = T_nearest.linear().col(2);
+  std::optional<Eigen::Isometry3d> best;
+  double best_turn = 0, best_across = 0;
+  for (int step = 0; step < 360; ++step) {
+    Eigen::Isometry3d T = T_nearest;
+    T.linear() = Eigen::AngleAxisd(deg_to_rad(step), z_cup).toRotationMatrix() * T_nearest.linear();
+    // The pellet axis in cup coordinates, shown in the start orientation: its x share decides
+    // how much of the upright turn is about base y.
+    const Eigen::Vector3d axis_at_start = R_base_tcp_start * (T.linear().transpose() * axis);
+    const double across = std::abs(axis_at_start.x());
+    // Of the two turns that do it (half a turn apart), the one nearer the start orientation keeps
+    // the correction's A small (and the flange on the same side of the cup).
+    const double turn = rotation_angle_deg(R_base_tcp_start, T.linear());
+    if (!best || across < best_across - 1e-3 || (std::abs(across - best_across) <= 1e-3 && turn < best_turn)) {
+      best = T;
+      best_turn = turn;
+      best_across = across;
+    }
+  }
+  return *best;
+}
+
 std::vector<Eigen::Vector3d> attempt_points(const PickCandidate& pick, const Detection& detection,
                                             int max_attempts, double shift_mm) {
   const Eigen::Vector3d n = pick.approach.normalized();
@@ -104,6 +132,13 @@ std::string unreachable_because(const Eigen::Isometry3d& T_base_tcp, const Reach
   const KukaFrame correction = correction_between(reach.T_base_flange_rsi_start, T_base_flange);
   const double abc_max_deg =
       std::max({std::abs(correction.a_deg), std::abs(correction.b_deg), std::abs(correction.c_deg)});
+  // Near B = +-90 (KUKA's ABC singularity) A and C swing while the tool turns smoothly and run
+  // into the per-component correction limits; cup_for_pick keeps upright turns away from it.
+  if (std::abs(correction.b_deg) > reach.max_correction_b_deg) {
+    return "correction B " + std::to_string(static_cast<int>(std::lround(correction.b_deg))) +
+           " deg near the ABC singularity (at most " +
+           std::to_string(static_cast<int>(std::lround(reach.max_correction_b_deg))) + ")";
+  }
 
   if (std::max(turn_deg, abc_max_deg) > reach.max_correction_deg - reach.margin_deg) {
     return "turn " + std::to_string(static_cast<int>(std::lround(std::max(turn_deg, abc_max_deg)))) +

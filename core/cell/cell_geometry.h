@@ -19,6 +19,18 @@ Eigen::Matrix3d nearest_rotation_with_z(const Eigen::Matrix3d& R_current, const 
 Eigen::Isometry3d cup_on_face(const Eigen::Vector3d& p_base, const Eigen::Vector3d& approach,
                               const Eigen::Matrix3d& R_current);
 
+// The cup pose for a pick at p_base with cup z = -approach. A round cup may turn freely about its
+// axis; for a pellet that will be turned upright later (axis far from vertical) the turn is
+// chosen so that the pellet axis, seen from the RSI start orientation R_base_tcp_start, lies
+// across base x: tipping it upright over the tube is then a turn about base x (correction C),
+// never about base y, where the correction's B reaches 90 deg, KUKA's ABC singularity (A and C
+// swing and run into the per-component correction limits); of the two such turns the one nearer
+// R_base_tcp_start. Otherwise the turn nearest to R_current. pellet_axis_base: the detection's
+// axis.
+Eigen::Isometry3d cup_for_pick(const Eigen::Vector3d& p_base, const Eigen::Vector3d& approach,
+                               const Eigen::Vector3d& pellet_axis_base, const Eigen::Matrix3d& R_current,
+                               const Eigen::Matrix3d& R_base_tcp_start);
+
 // Pick points for attempts 1..max_attempts: the planned point, then shifted by +-k * shift_mm
 // along the face (a mantle: along the pellet axis, where the cup stays on the top line; a cap:
 // across it), alternating sides, never the same point twice.
@@ -51,6 +63,7 @@ struct Reach {
   double max_correction_deg = 60;
   double margin_mm = 2;   // stay this far inside the box
   double margin_deg = 1;  // and this far inside the angle limit
+  double max_correction_b_deg = 75;  // |B| of the correction, away from the ABC singularity
 };
 Reach reach_from_config(const CellConfig& config);
 // Empty when reachable, else what is exceeded (e.g. "flange x 829.6 outside the workspace").

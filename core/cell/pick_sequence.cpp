@@ -156,7 +156,7 @@ void CellController::Impl::refuse_unreachable_releases(PlannedScan& scan) const 
   for (int d : scan.plan.batch) {
     const Detection& det = scan.detections[static_cast<std::size_t>(d)];
     PickCandidate& pick = scan.plan.picks[static_cast<std::size_t>(d)];
-    const Eigen::Isometry3d T_pick = cup_on_face(pick.pick_point_mm, pick.approach, R_start);
+    const Eigen::Isometry3d T_pick = cup_for_pick(pick.pick_point_mm, pick.approach, det.pose.axis, R_start, R_start);
     const HeldPart part = held_part(T_pick, det.pose.center_mm, det.pose.axis.normalized());
     std::string why;
     for (std::size_t tube = 0; tube < config.tubes.mouths_base_mm.size() && why.empty(); ++tube) {
@@ -191,9 +191,12 @@ std::optional<HeldPart> CellController::Impl::pick(const PlannedScan& scan, int 
     status.held_detection = detection;
   }
   set_state(CellState::picking, "pellet " + std::to_string(detection) + " of scan " + std::to_string(scan.index));
+  const Reach reach = reach_from_config(config);
+  const Eigen::Matrix3d R_start = (reach.T_base_flange_rsi_start * reach.T_flange_tcp).linear();
   for (std::size_t attempt = 0; attempt < points.size(); ++attempt) {
     checkpoint();
-    const Eigen::Isometry3d T_pick = cup_on_face(points[attempt], candidate.approach, devices.tcp_pose().linear());
+    const Eigen::Isometry3d T_pick = cup_for_pick(points[attempt], candidate.approach, det.pose.axis,
+                                                  devices.tcp_pose().linear(), R_start);
     Eigen::Isometry3d T_pre = T_pick;
     T_pre.translation() += policy.approach_distance_mm * candidate.approach;
     if (attempt == 0) {

@@ -73,12 +73,16 @@ TEST_CASE("the upright release is chosen inside the workspace and the correction
   CellConfig config = load_cell_config(PELLETCELL_SOURCE_DIR "/config/sim-cell.yaml");
   const Reach reach = reach_from_config(config);
   const Eigen::Vector3d mouth = config.tubes.mouths_base_mm[0];
-  const Eigen::Isometry3d T_pick = to_isometry(KukaFrame{520, 0, 112, 0, 0, 180});  // cup down on a lying pellet
+  const Eigen::Matrix3d R_start = (reach.T_base_flange_rsi_start * reach.T_flange_tcp).linear();
   int naive_unreachable = 0;
   for (int heading_deg = 0; heading_deg < 360; heading_deg += 15) {
     INFO("pellet axis heading " << heading_deg << " deg");
     const double h = heading_deg * M_PI / 180.0;
-    const HeldPart part = held_part(T_pick, {520, 0, 106}, Eigen::Vector3d(std::cos(h), std::sin(h), 0));
+    const Eigen::Vector3d pellet_axis(std::cos(h), std::sin(h), 0);
+    // Cup down on the lying pellet, turned about its axis so that tipping upright avoids B = 90.
+    const Eigen::Isometry3d T_pick = cup_for_pick({520, 0, 112}, Eigen::Vector3d::UnitZ(), pellet_axis, R_start, R_start);
+    CHECK(T_pick.linear().col(2).isApprox(-Eigen::Vector3d::UnitZ(), 1e-9));
+    const HeldPart part = held_part(T_pick, {520, 0, 106}, pellet_axis);
     const std::optional<Eigen::Isometry3d> T = reachable_release_pose(part, T_pick.linear(), mouth, 16, 5, 300, reach);
     REQUIRE(T.has_value());
     CHECK(unreachable_because(*T, reach).empty());
@@ -88,6 +92,8 @@ TEST_CASE("the upright release is chosen inside the workspace and the correction
     Eigen::Isometry3d T_above = *T;
     T_above.translation().z() = 300;
     CHECK(unreachable_because(T_above, reach).empty());
+    const KukaFrame correction = to_kuka(T_above * reach.T_flange_tcp.inverse() * reach.T_base_flange_rsi_start.inverse());
+    CHECK(std::abs(correction.b_deg) < 45);  // a turn about base x, far from the singularity
     // The plain nearest rotation (flange 150 mm behind the cup, wherever that falls).
     naive_unreachable += !unreachable_because(release_pose(part, T_pick.linear(), mouth, 16, 5), reach).empty();
 
