@@ -307,6 +307,13 @@ void SimCellServer::Impl::supervisor_loop() {
       const SimRobotCounters c = robot.counters();
       spdlog::info("rsi: session ended ({}) after {} cycles, {} good replies; next in {} ms", to_string(c.stop_reason),
                    c.cycles, c.good_replies, settings.rsi_restart_ms);
+      if (c.stop_reason == SimStopReason::correction_limit) {
+        const auto& f = c.trip_from;
+        const auto& t = c.trip_to;
+        spdlog::warn("rsi: the tripping step: {:.3f} mm, {:.3f} deg; correction {:.3f} {:.3f} {:.3f} {:.3f} {:.3f} {:.3f} "
+                     "-> {:.3f} {:.3f} {:.3f} {:.3f} {:.3f} {:.3f}", c.trip_step_mm, c.trip_turn_deg, f[0], f[1], f[2],
+                     f[3], f[4], f[5], t[0], t[1], t[2], t[3], t[4], t[5]);
+      }
       robot_running = false;
       robot_stopped_ns = now;
     }

@@ -314,13 +314,18 @@ struct SimRobot::Impl {
             clamped = clamped || c != next[k];
             next[k] = c;
           }
-          for (std::size_t k = 0; k < 3; ++k) {
-            if (std::fabs(next[k] - correction[k]) > config.max_step_mm) stop_reason = SimStopReason::correction_limit;
-          }
+          double step_mm = 0;
+          for (std::size_t k = 0; k < 3; ++k) step_mm = std::max(step_mm, std::fabs(next[k] - correction[k]));
           // A step of the rotation is judged as the turn it makes, not per A/B/C: near B = +-90
           // (the ABC singularity) A and C swing while the tool turns smoothly, as on the real arm.
-          if (correction_turn_deg(correction, next) > config.max_step_deg) {
+          const double turn_deg = correction_turn_deg(correction, next);
+          if (step_mm > config.max_step_mm || turn_deg > config.max_step_deg) {
             stop_reason = SimStopReason::correction_limit;
+            std::lock_guard lock(mutex);
+            counters.trip_step_mm = step_mm;
+            counters.trip_turn_deg = turn_deg;
+            counters.trip_from = correction;
+            counters.trip_to = next;
           }
           if (stop_reason == SimStopReason::none) correction = next;
           if (reply.has_stop && reply.stop && stop_reason == SimStopReason::none) {

@@ -83,6 +83,11 @@ struct SimRobotCounters {
   bool pinned = false;
   bool kernel_timestamps = false;
   SimStopReason stop_reason = SimStopReason::none;
+  // At a correction_limit stop: the largest translation step, the turn, and the two corrections.
+  double trip_step_mm = 0;
+  double trip_turn_deg = 0;
+  rsi::Six trip_from{};
+  rsi::Six trip_to{};
   bool running = false;
 };
 
