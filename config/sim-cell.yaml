@@ -54,7 +54,7 @@ robot:
   rsi_port: 49152
   sentype: ImFree
   cycle_ms: 4                   # 4 (#IPO_FAST) or 12 (#IPO)
-  link_lost_cycles: 25
+  link_lost_cycles: 50           # 200 ms: rides out the ~100 ms vCPU stalls of shared VMs, well inside Timeout
   rsi_timeout_cycles: 100
   corrections: absolute         # absolute or relative
   max_speed_mm_s: 250

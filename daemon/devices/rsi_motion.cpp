@@ -39,15 +39,27 @@ class MotionHandler final : public rsi::RsiCycleHandler {
     const std::uint64_t ready = ready_.load(std::memory_order_acquire);
     CorrectionStreamer* streamer = (ready >> 1) == cycle.session ? slots_[ready & 1].load(std::memory_order_acquire) : nullptr;
     command.fault = nullptr;
-    if (streamer) {
+    if (streamer && previous_reply_missed(cycle)) {
+      // The robot (#ABSOLUTE, HOLDON=1) still holds the correction before our last reply, which
+      // missed its cycle: advancing now would be a double step (a stalled VM makes it several and
+      // trips the robot's step limit). Resend it; the move is only delayed by a cycle.
+      missed_resent_.fetch_add(1, std::memory_order_relaxed);
+    } else if (streamer) {
       command.cart_correction = six_of(streamer->next_cycle());
       if (streamer->state() == StreamerState::kFault) command.fault = "the correction streamer refused a cycle (limit)";
     } else {
       command.cart_correction = {};  // no streamer for this session yet: hold still
     }
     command.stop = end_session_.load(std::memory_order_relaxed);
+    answered_ipoc_ = cycle.telegram.ipoc;
     if (probe_) probe_->on_cycle(cycle, command);
   }
+
+  void set_cycle(int cycle_ms, bool absolute) {
+    cycle_ms_ = static_cast<std::uint64_t>(cycle_ms);
+    absolute_ = absolute;
+  }
+  std::uint64_t missed_resent() const { return missed_resent_.load(std::memory_order_relaxed); }
 
   std::uint64_t start_session() const { return start_session_.load(std::memory_order_acquire); }
   rsi::Six start_pose() const {
@@ -75,6 +87,17 @@ class MotionHandler final : public rsi::RsiCycleHandler {
   std::array<std::atomic<CorrectionStreamer*>, 2> slots_{};
   std::atomic<bool> end_session_{false};
   rsi::RsiCycleHandler* probe_ = nullptr;
+
+  // Delay > 0 on the telegram right after one we answered: that reply came too late for its
+  // cycle. A telegram that never reached us needs nothing: we did not advance for it.
+  bool previous_reply_missed(const rsi::RsiCycle& cycle) const {
+    return absolute_ && cycle.cycle_in_session > 0 && cycle.telegram.has_delay && cycle.telegram.delay > 0 &&
+           cycle.telegram.ipoc == answered_ipoc_ + cycle_ms_;
+  }
+  std::uint64_t cycle_ms_ = 4;
+  bool absolute_ = true;
+  std::uint64_t answered_ipoc_ = 0;  // RSI thread only
+  std::atomic<std::uint64_t> missed_resent_{0};
 };
 
 }  // namespace
@@ -295,6 +318,7 @@ void RsiMotion::configure(const RsiMotionSettings& settings) {
   if (impl_->configured) impl_->driver.cleanup();
   impl_->driver.configure(settings.driver);
   impl_->handler.set_probe(settings.cycle_probe);
+  impl_->handler.set_cycle(settings.driver.cycle_ms, settings.robot.absolute_corrections);
   impl_->configured = true;
 }
 

@@ -53,7 +53,7 @@ TEST_CASE("per-cycle step must allow the top speed", "[config][cross]") {
 }
 
 TEST_CASE("link loss must be noticed before the controller times out", "[config][cross]") {
-  const Case c = edit("link_lost_cycles: 25", "link_lost_cycles: 150", "robot.link_lost_cycles");
+  const Case c = edit("link_lost_cycles: 50", "link_lost_cycles: 150", "robot.link_lost_cycles");
   CHECK_THAT(c.message,
              StartsWith(c.expected_prefix + "150 must not exceed robot.rsi_timeout_cycles (100)"));
 }

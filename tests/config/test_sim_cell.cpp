@@ -63,7 +63,7 @@ TEST_CASE("sim-cell.yaml robot section", "[config]") {
   CHECK(r.rsi_port == 49152);
   CHECK(r.sentype == "ImFree");
   CHECK(r.cycle_ms == 4);
-  CHECK(r.link_lost_cycles == 25);
+  CHECK(r.link_lost_cycles == 50);
   CHECK(r.rsi_timeout_cycles == 100);
   CHECK(r.absolute_corrections);
   CHECK(r.max_speed_mm_s == 250);

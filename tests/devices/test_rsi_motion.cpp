@@ -40,7 +40,7 @@ TEST_CASE("a goal outside the workspace or a zero speed is refused without movin
   rig.motion.move_linear(flange(510, 10, 490), 200);
   const Eigen::Isometry3d before = rig.robot_pose();
   CHECK_THROWS_AS(rig.motion.move_linear(flange(510, 10, cell.robot.workspace.z_max_mm + 50), 100), LimitError);
-  CHECK_THROWS_AS(rig.motion.move_linear(flange(510, 10, 480, 0, 0, 90), 100), LimitError);  // 90 deg > 60 deg correction
+  CHECK_THROWS_AS(rig.motion.move_linear(flange(510, 10, 480, 0, 0, 60), 100), LimitError);  // 120 deg > 100 deg correction
   CHECK_THROWS_AS(rig.motion.move_linear(flange(520, 10, 490), 0), LimitError);
   std::this_thread::sleep_for(std::chrono::milliseconds(100));
   CHECK(translation_distance_mm(rig.robot_pose(), before) < 1e-6);
@@ -146,4 +146,35 @@ TEST_CASE("without a robot a move fails with a DeviceError, not a hang") {
   motion.activate();
   CHECK_THROWS_AS(motion.move_linear(flange(520, 0, 480), 100), DeviceError);
   motion.deactivate();
+}
+
+TEST_CASE("a reply that missed its cycle is resent, not skipped: no double step reaches the robot") {
+  const CellConfig cell = sim_cell();
+  RobotRig rig(cell.robot);
+  std::atomic<bool> moving{true};
+  std::thread faults([&] {
+    // While the TCP is at speed: replies lost on the way back (the robot holds the last
+    // correction and reports Delay on the next telegram).
+    std::this_thread::sleep_for(std::chrono::milliseconds(300));
+    for (int i = 0; i < 8 && moving.load(); ++i) {
+      rig.sim_robot->inject(sim::SimFault::drop_reply, 1 + i % 3);
+      std::this_thread::sleep_for(std::chrono::milliseconds(60));
+    }
+  });
+  rig.motion.move_linear(flange(620, 40, 460), 240);
+  moving = false;
+  faults.join();
+  check_at(rig, flange(620, 40, 460));
+  const auto record = rig.sim_robot->record();
+  std::size_t late = 0;
+  double max_step_mm = 0;
+  for (std::size_t i = 1; i < record.size(); ++i) {
+    late += record[i].reply_in_time ? 0 : 1;
+    const auto& a = record[i - 1].correction;
+    const auto& b = record[i].correction;
+    max_step_mm = std::max(max_step_mm, Eigen::Vector3d(b[0] - a[0], b[1] - a[1], b[2] - a[2]).norm());
+  }
+  CHECK(late >= 8);
+  CHECK(max_step_mm <= 240 * 0.004 + 2e-4);  // one cycle's worth at the move's speed
+  CHECK(rig.sim_robot->counters().stop_reason == sim::SimStopReason::none);
 }
