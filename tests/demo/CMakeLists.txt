@@ -13,13 +13,6 @@ endif()
 pelletcell_test(NAME test_demo_e2e LABEL integration TIMEOUT 600
   SOURCES test_demo_e2e.cpp
   LIBS nlohmann_json::nlohmann_json)
-# Disabled until the cell empties a bin (docs/demo.md, "Status"). At 04:56 with the default cell
-# the first transfer is refused ("robot.max_correction_angle: 90 exceeds the bound 60"); with a
-# 900 mm workspace and a 180 deg limit the first pellet jams tube 0 (cup 0.98 mm off the tube
-# axis), the controller counts the next 7 releases over that tube as inserted (the simulator:
-# 0 inserted, 7 lost), then the simulated robot ends the RSI session ("correction step limit
-# exceeded"). Run it by hand: BUILD/tests/demo/test_demo_e2e (ctest skips a DISABLED test).
-set_tests_properties(test_demo_e2e PROPERTIES DISABLED TRUE)
 foreach(program pelletctl pelletcelld pelletcell-sim)
   if(TARGET ${program})
     add_dependencies(test_demo_e2e ${program})
