@@ -8,32 +8,7 @@
 #include <new>
 
 #include "tests/kuka_rsi/rsi_test_support.h"
-
-namespace {
-thread_local bool tls_on_rsi_thread = false;
-std::atomic<bool> g_counting{false};
-std::atomic<std::uint64_t> g_rsi_thread_allocations{0};
-
-void note_allocation() {
-  if (tls_on_rsi_thread && g_counting.load(std::memory_order_relaxed)) g_rsi_thread_allocations.fetch_add(1);
-}
-}  // namespace
-
-void* operator new(std::size_t size) {
-  note_allocation();
-  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t size) { return operator new(size); }
-void* operator new(std::size_t size, const std::nothrow_t&) noexcept {
-  note_allocation();
-  return std::malloc(size == 0 ? 1 : size);
-}
-void* operator new[](std::size_t size, const std::nothrow_t& tag) noexcept { return operator new(size, tag); }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+#include "tests/support/thread_allocation_counter.h"
 
 using namespace rsi_test;
 
@@ -42,7 +17,7 @@ class MarkingHandler : public BlendHandler {
  public:
   MarkingHandler() : BlendHandler({2, -1, 0.5, 0.2, 0, 0}, 200) {}
   void on_cycle(const RsiCycle& cycle, RsiCommand& command) noexcept override {
-    tls_on_rsi_thread = true;
+    alloc_count::marked_thread = true;
     BlendHandler::on_cycle(cycle, command);
   }
 };
@@ -50,13 +25,13 @@ class MarkingHandler : public BlendHandler {
 
 TEST_CASE("the counter sees allocations on a marked thread") {
   std::thread([] {
-    tls_on_rsi_thread = true;
-    g_counting = true;
+    alloc_count::marked_thread = true;
+    alloc_count::counting = true;
     auto* p = new int(3);
-    g_counting = false;
+    alloc_count::counting = false;
     delete p;
   }).join();
-  CHECK(g_rsi_thread_allocations.exchange(0) == 1);
+  CHECK(alloc_count::allocations.exchange(0) == 1);
 }
 
 TEST_CASE("the RSI cycle allocates nothing in steady state, faults included") {
@@ -74,8 +49,8 @@ TEST_CASE("the RSI cycle allocates nothing in steady state, faults included") {
   REQUIRE(wait_cycles(robot, 300));
   REQUIRE(handler.cycles.load() > 256);
 
-  g_rsi_thread_allocations = 0;
-  g_counting = true;
+  alloc_count::allocations = 0;
+  alloc_count::counting = true;
   const auto before = driver.status();
   const auto replies_before = before.counters.replies;
   robot.inject(SimFault::garbage, 20);
@@ -83,12 +58,12 @@ TEST_CASE("the RSI cycle allocates nothing in steady state, faults included") {
   robot.inject(SimFault::reorder, 20);
   robot.inject(SimFault::drop_telegram, 5);
   REQUIRE(wait_cycles(robot, 400));
-  g_counting = false;
+  alloc_count::counting = false;
 
   const auto status = driver.status();
   CHECK(status.counters.replies - replies_before >= 350);
   CHECK(status.counters.garbage >= 20);
-  CHECK(g_rsi_thread_allocations.load() == 0);
+  CHECK(alloc_count::allocations.load() == 0);
   // With every page locked (mlockall, when permitted) the steady state does not fault either.
   if (status.memory_locked) CHECK(status.counters.page_faults == before.counters.page_faults);
   robot.stop();
