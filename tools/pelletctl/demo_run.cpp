@@ -128,28 +128,34 @@ class DemoRun {
       write_config(ports);
       log("ports: RSI " + std::to_string(ports.rsi) + "/udp, Modbus " + std::to_string(ports.modbus) +
           "/tcp, scanner " + std::to_string(ports.scanner) + "/tcp (attempt " + std::to_string(attempt) + ")");
+      // The daemon first: its RSI socket must listen before the robot switches RSI on (the
+      // controller's Timeout runs out in 400 ms; a daemon that starts later on a loaded machine
+      // would meet a session that already ended in RSITimeout). The devices reconnect to the
+      // gripper and scanner servers by themselves once the simulator is up.
+      daemon_ = std::make_unique<ChildProcess>(
+          "pelletcelld",
+          std::vector<std::string>{daemon_program, "--config", run_.config, "--state-dir", run_.state_dir, "--socket",
+                                   run_.socket, "--run-dir", run_.dir},
+          run_.daemon_log, false);
+      if (!connect_daemon()) {
+        last_failure = "pelletcelld did not answer on " + run_.socket + " (" + daemon_->stop(5) + "); see " +
+                       run_.daemon_log;
+        log(last_failure);
+        continue;
+      }
       sim_ = std::make_unique<ChildProcess>(
           "pelletcell-sim",
           std::vector<std::string>{sim_program, "--config", run_.config, "--pellets", std::to_string(options_.pellets),
                                    "--seed", std::to_string(options_.seed), "--truth", run_.truth},
           run_.sim_log, true);
       const auto ready = sim_->wait_for_line("READY", kSimReadyTimeoutS);
-      if (!ready) {
-        last_failure = "pelletcell-sim did not say READY (" + sim_->stop(5) + "); see " + run_.sim_log;
-        log(last_failure);
-        continue;
+      if (ready) {
+        log("pelletcell-sim: " + *ready);
+        return;
       }
-      log("pelletcell-sim: " + *ready);
-      daemon_ = std::make_unique<ChildProcess>(
-          "pelletcelld",
-          std::vector<std::string>{daemon_program, "--config", run_.config, "--state-dir", run_.state_dir, "--socket",
-                                   run_.socket, "--run-dir", run_.dir},
-          run_.daemon_log, false);
-      if (connect_daemon()) return;
-      last_failure = "pelletcelld did not answer on " + run_.socket + " (" + daemon_->stop(5) + "); see " +
-                     run_.daemon_log;
+      last_failure = "pelletcell-sim did not say READY (" + sim_->stop(5) + "); see " + run_.sim_log;
       log(last_failure);
-      sim_->stop(10);
+      daemon_->stop(10);
     }
     throw DeviceError("could not start the cell after " + std::to_string(kStartAttempts) + " attempts: " + last_failure);
   }
@@ -172,8 +178,34 @@ class DemoRun {
     return false;
   }
 
+  // The daemon started before the simulator: wait until its devices have found the robot, the
+  // gripper I/O and the scanner (they reconnect with backoff), so `start` does not meet a
+  // device that is still connecting.
+  bool wait_for_devices(std::string& missing) {
+    constexpr double kDevicesTimeoutS = 30;
+    const auto started = Clock::now();
+    while (since(started) < kDevicesTimeoutS && !g_interrupted) {
+      const json status = result_of(client_->call("status"), "status");
+      const json devices = status.value("devices", json::object());
+      const bool rsi = devices.value("rsi", json::object()).value("state", "") == "active";
+      const bool gripper = devices.value("gripper", json::object()).value("connected", false);
+      const std::string scanner_state = devices.value("scanner", json::object()).value("state", "");
+      const bool scanner = scanner_state == "connected" || scanner_state == "acquiring";
+      if (rsi && gripper && scanner) return true;
+      missing = std::string(rsi ? "" : " robot (RSI)") + (gripper ? "" : " gripper I/O") + (scanner ? "" : " scanner");
+      usleep(100000);
+    }
+    return false;
+  }
+
   void follow_cell(DemoOutcome& outcome) {
     const double timeout = options_.timeout_s > 0 ? options_.timeout_s : 120.0 + 20.0 * options_.pellets;
+    std::string missing;
+    if (!wait_for_devices(missing)) {
+      outcome.cause = "the daemon's devices did not come up:" + missing;
+      return;
+    }
+    log("pelletcelld: robot, gripper I/O and scanner connected");
     const auto reply = client_->call("start");
     if (!reply.ok) {
       outcome.cause = "the daemon refused start: " + reply.error;
