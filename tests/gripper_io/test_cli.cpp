@@ -15,6 +15,7 @@
 #include "core/config/config_loader.h"
 #include "sim_hal/modbus/modbus_server.h"
 #include "tests/gripper_io/rig.h"
+#include "tests/support/command_run.h"
 
 using namespace pelletcell;
 namespace fs = std::filesystem;
@@ -24,17 +25,8 @@ namespace {
 const std::string kPelletctl = PELLETCELL_BINARY_DIR "/tools/pelletctl/pelletctl";
 const std::string kConfig = PELLETCELL_SOURCE_DIR "/config/sim-cell.yaml";
 
-struct Run {
-  int exit_code;
-  std::string out, err;
-};
-
-std::string slurp(const fs::path& path) {
-  std::ifstream in(path);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using test_support::Run;
+using test_support::slurp;
 
 Run pelletctl(const std::string& arguments) {
   const fs::path dir = fs::temp_directory_path() / ("gripper-cli-" + std::to_string(::getpid()));

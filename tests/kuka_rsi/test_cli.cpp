@@ -18,6 +18,7 @@
 #include "core/motion/correction.h"
 #include "hal/kuka_rsi/rsi_controller_config.h"
 #include "tests/kuka_rsi/rsi_test_support.h"
+#include "tests/support/command_run.h"
 
 using namespace rsi_test;
 namespace fs = std::filesystem;
@@ -26,17 +27,8 @@ namespace {
 
 const std::string kPelletctl = PELLETCELL_BINARY_DIR "/tools/pelletctl/pelletctl";
 
-struct Run {
-  int exit_code;
-  std::string out, err;
-};
-
-std::string slurp(const fs::path& path) {
-  std::ifstream in(path);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using test_support::Run;
+using test_support::slurp;
 
 fs::path scratch(const std::string& name) {
   const fs::path dir = fs::temp_directory_path() / ("rsi-cli-" + std::to_string(::getpid()) + "-" + name);

@@ -14,6 +14,7 @@
 #include "hal/llt_scanner/profile_recording.h"
 #include "sim_hal/scanner_stream/profile_stream_server.h"
 #include "tests/llt_scanner/stream_rig.h"
+#include "tests/support/command_run.h"
 
 using namespace pelletcell;
 namespace fs = std::filesystem;
@@ -23,17 +24,8 @@ namespace {
 const std::string kPelletctl = PELLETCELL_BINARY_DIR "/tools/pelletctl/pelletctl";
 const std::string kConfig = PELLETCELL_SOURCE_DIR "/config/sim-cell.yaml";
 
-struct Run {
-  int exit_code;
-  std::string out, err;
-};
-
-std::string slurp(const fs::path& path) {
-  std::ifstream in(path);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using test_support::Run;
+using test_support::slurp;
 
 fs::path work_dir() {
   const fs::path dir = fs::temp_directory_path() / ("scan-record-cli-" + std::to_string(::getpid()));
