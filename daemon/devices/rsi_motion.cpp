@@ -51,14 +51,10 @@ class MotionHandler final : public rsi::RsiCycleHandler {
       command.cart_correction = {};  // no streamer for this session yet: hold still
     }
     command.stop = end_session_.load(std::memory_order_relaxed);
-    answered_ipoc_ = cycle.telegram.ipoc;
     if (probe_) probe_->on_cycle(cycle, command);
   }
 
-  void set_cycle(int cycle_ms, bool absolute) {
-    cycle_ms_ = static_cast<std::uint64_t>(cycle_ms);
-    absolute_ = absolute;
-  }
+  void set_absolute(bool absolute) { absolute_ = absolute; }
   std::uint64_t missed_resent() const { return missed_resent_.load(std::memory_order_relaxed); }
 
   std::uint64_t start_session() const { return start_session_.load(std::memory_order_acquire); }
@@ -88,15 +84,14 @@ class MotionHandler final : public rsi::RsiCycleHandler {
   std::atomic<bool> end_session_{false};
   rsi::RsiCycleHandler* probe_ = nullptr;
 
-  // Delay > 0 on the telegram right after one we answered: that reply came too late for its
-  // cycle. A telegram that never reached us needs nothing: we did not advance for it.
+  // Delay > 0: the robot is holding an older correction than our last reply, because one or more
+  // replies came too late (also when we skipped queued telegrams after a stall, so the IPOC is not
+  // the next one). Not advancing until Delay is 0 again means the robot never sees more than one
+  // step; when the lost cycle was a telegram that never reached us, it only costs a cycle.
   bool previous_reply_missed(const rsi::RsiCycle& cycle) const {
-    return absolute_ && cycle.cycle_in_session > 0 && cycle.telegram.has_delay && cycle.telegram.delay > 0 &&
-           cycle.telegram.ipoc == answered_ipoc_ + cycle_ms_;
+    return absolute_ && cycle.cycle_in_session > 0 && cycle.telegram.has_delay && cycle.telegram.delay > 0;
   }
-  std::uint64_t cycle_ms_ = 4;
   bool absolute_ = true;
-  std::uint64_t answered_ipoc_ = 0;  // RSI thread only
   std::atomic<std::uint64_t> missed_resent_{0};
 };
 
@@ -318,7 +313,7 @@ void RsiMotion::configure(const RsiMotionSettings& settings) {
   if (impl_->configured) impl_->driver.cleanup();
   impl_->driver.configure(settings.driver);
   impl_->handler.set_probe(settings.cycle_probe);
-  impl_->handler.set_cycle(settings.driver.cycle_ms, settings.robot.absolute_corrections);
+  impl_->handler.set_absolute(settings.robot.absolute_corrections);
   impl_->configured = true;
 }
 

@@ -24,11 +24,10 @@ std::string seconds_text(double s) { return fmt::format("{:g} s", s); }
 // has published a streamer for that session, sends its correction every cycle.
 class StreamingHandler : public RsiCycleHandler {
  public:
-  StreamingHandler(int cycle_ms, bool absolute) : cycle_ms_(static_cast<std::uint64_t>(cycle_ms)), absolute_(absolute) {}
+  explicit StreamingHandler(bool absolute) : absolute_(absolute) {}
 
   void on_cycle(const RsiCycle& cycle, RsiCommand& command) noexcept override {
     const bool reply_missed = previous_reply_missed(cycle);
-    answered_ipoc_ = cycle.telegram.ipoc;
     if (cycle.cycle_in_session == 0) {
       for (std::size_t k = 0; k < 6; ++k) start_[k].store(cycle.telegram.actual_pose[k], std::memory_order_relaxed);
       start_session_.store(cycle.session, std::memory_order_release);
@@ -54,19 +53,16 @@ class StreamingHandler : public RsiCycleHandler {
   void request_stop() { stop_.store(true); }
 
  private:
-  // Delay > 0 on the telegram right after one we answered: that reply missed its cycle and the
-  // robot (#ABSOLUTE, HOLDON=1) still holds the correction before it. The next trajectory
-  // sample would then be a double step; resending the missed one keeps every step within the
-  // limits and only delays the move. A telegram that never reached us needs nothing: we did not
-  // advance for it.
+  // Delay > 0: the robot (#ABSOLUTE, HOLDON=1) holds an older correction than our last reply,
+  // because one or more replies missed their cycle (also when we skipped queued telegrams after
+  // a stall, so the IPOC is not the next one). Resending instead of advancing until Delay is 0
+  // keeps every step the robot sees within one cycle's worth; a telegram lost on its way to us
+  // only costs a cycle.
   bool previous_reply_missed(const RsiCycle& cycle) const {
-    return absolute_ && cycle.cycle_in_session > 0 && cycle.telegram.has_delay && cycle.telegram.delay > 0 &&
-           cycle.telegram.ipoc == answered_ipoc_ + cycle_ms_;
+    return absolute_ && cycle.cycle_in_session > 0 && cycle.telegram.has_delay && cycle.telegram.delay > 0;
   }
 
-  std::uint64_t cycle_ms_;
   bool absolute_;
-  std::uint64_t answered_ipoc_ = 0;  // RSI thread only
   std::array<std::atomic<double>, 6> start_{};
   std::atomic<std::uint64_t> start_session_{0};
   std::atomic<CorrectionStreamer*> streamer_{nullptr};
@@ -109,7 +105,7 @@ RsiMoveResult run_rsi_move(const RsiMoveRequest& request, const std::function<vo
   limits.cycle_s = request.driver.cycle_ms / 1000.0;
 
   RsiDriver driver;
-  StreamingHandler handler(request.driver.cycle_ms, robot.absolute_corrections);
+  StreamingHandler handler(robot.absolute_corrections);
   std::unique_ptr<CorrectionStreamer> streamer;  // outlives the RSI thread (deactivate below)
   driver.configure(request.driver);
   if (on_listening) on_listening(driver.bound_port());
