@@ -24,3 +24,6 @@ pelletcell_test(NAME test_demo_cli LABEL integration SOURCES test_demo_cli.cpp)
 if(TARGET pelletctl)
   add_dependencies(test_demo_cli pelletctl)
 endif()
+# Alone: two real-time processes beside the other integration suites on a 2-core machine would
+# measure the machine, not the cell.
+set_tests_properties(test_demo_e2e PROPERTIES RUN_SERIAL TRUE)
