@@ -350,8 +350,10 @@ class TurnHandler : public RsiCycleHandler {
  public:
   TurnHandler(double deg_per_cycle, double total_deg) : step_deg_(deg_per_cycle), total_deg_(total_deg) {}
   void on_cycle(const RsiCycle& cycle, RsiCommand& command) noexcept override {
-    double angle_deg = std::min(total_deg_, step_deg_ * static_cast<double>(cycle.cycle_in_session));
-    if (jump_at.load() != 0 && cycle.cycle_in_session >= jump_at.load()) angle_deg += 1.0;
+    // Hold while the robot reports lates (as the real handlers do), so it never sees a double step.
+    if (!(cycle.telegram.has_delay && cycle.telegram.delay > 0)) ++steps_;
+    double angle_deg = std::min(total_deg_, step_deg_ * static_cast<double>(steps_));
+    if (jump_at.load() != 0 && steps_ >= jump_at.load()) angle_deg += 1.0;
     const Eigen::Vector3d axis = Eigen::Vector3d(0.05, 1.0, 0.02).normalized();
     Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
     T.linear() = Eigen::AngleAxisd(pelletcell::deg_to_rad(angle_deg), axis).toRotationMatrix();
@@ -366,6 +368,7 @@ class TurnHandler : public RsiCycleHandler {
 
  private:
   double step_deg_, total_deg_;
+  std::uint64_t steps_ = 0;  // RSI thread only
 };
 }  // namespace
 
