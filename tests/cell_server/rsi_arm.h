@@ -31,6 +31,8 @@ class SessionHandler : public rsi::RsiCycleHandler {
     if (stop_.load()) command.stop = true;
     CorrectionStreamer* streamer = streamer_.load();
     if (!streamer || cycle.session != streamer_session_.load()) return;
+    // The robot holds an older correction while it reports lates: resend, as the real handlers do.
+    if (cycle.cycle_in_session > 0 && cycle.telegram.has_delay && cycle.telegram.delay > 0) return;
     const KukaFrame c = streamer->next_cycle();
     command.cart_correction = {c.x_mm, c.y_mm, c.z_mm, c.a_deg, c.b_deg, c.c_deg};
   }
