@@ -114,6 +114,14 @@ camera:
   cx_px: 640
   cy_px: 512
   T_base_camera: {x: 500, y: 0, z: 900, a: 0, b: 0, c: 180}
+  # Frames from: sim (the camera stream of pelletcell-sim), replay (replay_dir) or aravis.
+  driver: sim
+  address: 127.0.0.1
+  port: 32002
+  replay_dir: ""                # replay: directory of .pgm/.png frames
+  exposure_us: 2000
+  frame_rate_hz: 5              # sim stream rate while a client streams
+  timeout_ms: 2000              # connect + one grab
 
 classification:
   standing_max_tilt: 15

@@ -134,6 +134,15 @@ struct CameraSpec {
   int width_px = 1280, height_px = 1024;
   double fx_px = 0, fy_px = 0, cx_px = 0, cy_px = 0;
   KukaFrame T_base_camera;
+  // Where frames come from (hal/camera, docs/camera.md): "sim" (pelletcell-sim's camera stream
+  // at address:port), "replay" (PGM/PNG files in replay_dir), "aravis" (GigE Vision; needs Aravis).
+  std::string driver = "sim";
+  std::string address = "127.0.0.1";
+  std::uint16_t port = 32002;
+  std::string replay_dir;          // replay: a directory of .pgm/.png frames, taken in name order
+  double exposure_us = 2000;       // the sim renders brightness proportional to it
+  double frame_rate_hz = 5;        // sim stream rate while a client streams
+  double timeout_ms = 2000;        // connect + one grab
 };
 
 struct ClassificationSpec {

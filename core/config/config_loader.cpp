@@ -216,7 +216,8 @@ GripperIoMap read_gripper(MapReader& root) {
 
 CameraSpec read_camera(MapReader& root) {
   MapReader section = root.map("camera", {"enabled", "width_px", "height_px", "fx_px", "fy_px",
-                                          "cx_px", "cy_px", "T_base_camera"});
+                                          "cx_px", "cy_px", "T_base_camera", "driver", "address", "port",
+                                          "replay_dir", "exposure_us", "frame_rate_hz", "timeout_ms"});
   CameraSpec out;
   out.enabled = section.boolean("enabled");
   out.width_px = section.integer("width_px", 1, 100000);
@@ -226,6 +227,13 @@ CameraSpec read_camera(MapReader& root) {
   out.cx_px = section.number("cx_px", closed(0, 100000));
   out.cy_px = section.number("cy_px", closed(0, 100000));
   out.T_base_camera = read_frame(section, "T_base_camera");
+  out.driver = section.choice("driver", {"sim", "replay", "aravis"});
+  out.address = section.text("address");
+  out.port = read_port(section, "port");
+  out.replay_dir = section.text_or_empty("replay_dir");
+  out.exposure_us = section.number("exposure_us", positive_up_to(10000000));
+  out.frame_rate_hz = section.number("frame_rate_hz", positive_up_to(1000));
+  out.timeout_ms = section.number("timeout_ms", positive_up_to(60000));
   return out;
 }
 

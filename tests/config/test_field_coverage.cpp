@@ -70,6 +70,10 @@ struct Camera {
   int width, height;
   double fx, fy, cx, cy;
   KukaFrame pose;
+  std::string driver, address;
+  std::uint16_t port;
+  std::string replay_dir;
+  double exposure, rate, timeout;
 };
 struct Classification {
   double standing, lying;
