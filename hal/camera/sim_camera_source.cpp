@@ -94,7 +94,7 @@ class SimCameraSource final : public CameraSource {
         return std::move(*frame);
       }
       fd_.reset();
-      if (!(reused && failure.before_reply && !failure.timeout && attempt == 0)) fail(failure);
+      if (!(reused && failure.before_reply && !failure.timeout && attempt == 0 && active_.load())) fail(failure);
     }
   }
 
