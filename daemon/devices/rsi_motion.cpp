@@ -39,12 +39,7 @@ class MotionHandler final : public rsi::RsiCycleHandler {
     const std::uint64_t ready = ready_.load(std::memory_order_acquire);
     CorrectionStreamer* streamer = (ready >> 1) == cycle.session ? slots_[ready & 1].load(std::memory_order_acquire) : nullptr;
     command.fault = nullptr;
-    if (streamer && previous_reply_missed(cycle)) {
-      // The robot (#ABSOLUTE, HOLDON=1) still holds the correction before our last reply, which
-      // missed its cycle: advancing now would be a double step (a stalled VM makes it several and
-      // trips the robot's step limit). Resend it; the move is only delayed by a cycle.
-      missed_resent_.fetch_add(1, std::memory_order_relaxed);
-    } else if (streamer) {
+    if (streamer) {
       command.cart_correction = six_of(streamer->next_cycle());
       if (streamer->state() == StreamerState::kFault) command.fault = "the correction streamer refused a cycle (limit)";
     } else {
@@ -53,9 +48,11 @@ class MotionHandler final : public rsi::RsiCycleHandler {
     command.stop = end_session_.load(std::memory_order_relaxed);
     if (probe_) probe_->on_cycle(cycle, command);
   }
-
-  void set_absolute(bool absolute) { absolute_ = absolute; }
-  std::uint64_t missed_resent() const { return missed_resent_.load(std::memory_order_relaxed); }
+  // The robot did not take our last correction: the driver resends it and the streamer waits.
+  void on_hold(const rsi::RsiCycle& cycle, rsi::RsiCommand& command) noexcept override {
+    command.stop = end_session_.load(std::memory_order_relaxed);
+    if (probe_) probe_->on_hold(cycle, command);
+  }
 
   std::uint64_t start_session() const { return start_session_.load(std::memory_order_acquire); }
   rsi::Six start_pose() const {
@@ -83,16 +80,6 @@ class MotionHandler final : public rsi::RsiCycleHandler {
   std::array<std::atomic<CorrectionStreamer*>, 2> slots_{};
   std::atomic<bool> end_session_{false};
   rsi::RsiCycleHandler* probe_ = nullptr;
-
-  // Delay > 0: the robot is holding an older correction than our last reply, because one or more
-  // replies came too late (also when we skipped queued telegrams after a stall, so the IPOC is not
-  // the next one). Not advancing until Delay is 0 again means the robot never sees more than one
-  // step; when the lost cycle was a telegram that never reached us, it only costs a cycle.
-  bool previous_reply_missed(const rsi::RsiCycle& cycle) const {
-    return absolute_ && cycle.cycle_in_session > 0 && cycle.telegram.has_delay && cycle.telegram.delay > 0;
-  }
-  bool absolute_ = true;
-  std::atomic<std::uint64_t> missed_resent_{0};
 };
 
 }  // namespace
@@ -310,10 +297,11 @@ void RsiMotion::configure(const RsiMotionSettings& settings) {
   impl_->limits = CartesianLimits::from(settings.robot);
   impl_->limits.cycle_s = settings.driver.cycle_ms / 1000.0;
   impl_->settings = settings;
+  // #ABSOLUTE: the driver resends the last correction while the robot reports it missed a reply.
+  impl_->settings.driver.hold_while_late = settings.robot.absolute_corrections;
   if (impl_->configured) impl_->driver.cleanup();
-  impl_->driver.configure(settings.driver);
+  impl_->driver.configure(impl_->settings.driver);
   impl_->handler.set_probe(settings.cycle_probe);
-  impl_->handler.set_absolute(settings.robot.absolute_corrections);
   impl_->configured = true;
 }
 

@@ -31,8 +31,9 @@ struct RsiMotionSettings {
   double timeout_margin_s = 1.0;    // a move may take its planned duration * 1.2 + this
   double robot_wait_s = 3.0;        // a move waits this long for an RSI session to be ready
   double stop_wait_s = 3.0;         // after stop_motion(): wait this long for the robot to rest
-  // Called on the RSI thread after the motion handler, every cycle (tests, monitoring); must obey
-  // the RSI thread's rules. Not owned.
+  // Called on the RSI thread after the motion handler, every cycle (tests, monitoring): on_cycle,
+  // or on_hold on a cycle the driver holds (the robot missed a reply; see rsi::RsiCycleHandler).
+  // Must obey the RSI thread's rules. Not owned.
   rsi::RsiCycleHandler* cycle_probe = nullptr;
 };
 

@@ -45,6 +45,7 @@ RsiDriverSettings settings_from(const RobotSpec& robot) {
   s.link_lost_cycles = robot.link_lost_cycles;
   s.rsi_timeout_cycles = robot.rsi_timeout_cycles;
   s.format.sentype = robot.sentype;
+  s.hold_while_late = robot.absolute_corrections;
   s.names = telegram_names_from(robot.telegram);
   return s;
 }
@@ -209,6 +210,7 @@ RsiStatus RsiDriver::status() const {
   c.without_ipoc = d.without_ipoc.get();
   c.ipoc_gaps = d.ipoc_gaps.get();
   c.late_replies = d.late_replies.get();
+  c.held_cycles = d.held_cycles.get();
   c.max_delay = d.max_delay.load();
   c.sessions = d.sessions.get();
   c.link_losses = d.link_losses.get();

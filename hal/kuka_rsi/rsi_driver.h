@@ -40,6 +40,10 @@ struct RsiDriverSettings {
   // busy-poll the socket until it arrives or as long again after it was due. Trades up to
   // 2 * spin_us of CPU per cycle for the scheduler's wake-up path. 0: block in poll() only.
   int spin_us = 0;
+  // #ABSOLUTE with HOLDON=1: while the robot's Delay says it did not take our last reply, resend
+  // that reply's correction instead of asking the handler for the next one (see RsiCycleHandler).
+  // settings_from() sets it from robot.absolute_corrections; #RELATIVE increments are not held.
+  bool hold_while_late = true;
   std::size_t pose_history_size = 8192;  // ~33 s at 4 ms
   std::size_t cycle_log_size = 512;
   std::size_t command_queue_size = 4096;
@@ -72,10 +76,19 @@ struct RsiCycle {
 
 // Called on the RSI thread for every answered telegram; must not allocate, block or throw.
 // `command` holds the previous cycle's command (zero at the start of a session).
+//
+// The robot holds (hold_while_late): the telegram's Delay rose above the Delay of the telegram we
+// answered last, so that reply missed its cycle (or we skipped telegrams in a stall) and the robot
+// (#ABSOLUTE, HOLDON=1) still applies an older correction than the one we sent. Advancing now
+// would make it see two or more cycles' steps at once. The driver then calls on_hold() instead of
+// on_cycle() and resends the previous correction whatever on_hold() writes there; `stop` and
+// `fault` set in on_hold() are sent. A trajectory (or stop ramp) clocked by on_cycle() calls
+// therefore pauses for the cycles the robot did not take, and the robot never sees a double step.
 class RsiCycleHandler {
  public:
   virtual ~RsiCycleHandler() = default;
   virtual void on_cycle(const RsiCycle& cycle, RsiCommand& command) noexcept = 0;
+  virtual void on_hold(const RsiCycle& /*cycle*/, RsiCommand& /*command*/) noexcept {}
 };
 
 struct RsiCounters {
@@ -88,6 +101,7 @@ struct RsiCounters {
   std::uint64_t without_ipoc = 0;      // skipped start-up telegrams
   std::uint64_t ipoc_gaps = 0;         // cycles the robot sent that never reached us
   std::uint64_t late_replies = 0;      // telegrams whose Delay said our previous reply was late
+  std::uint64_t held_cycles = 0;       // answered with the previous correction (hold_while_late)
   std::int64_t max_delay = 0;
   std::uint64_t sessions = 0;
   std::uint64_t link_losses = 0;
@@ -124,6 +138,7 @@ struct CycleLogEntry {
   std::int64_t delay;
   double cart_correction[6];
   std::int64_t wakeup_ns = 0;  // kernel receipt -> read by the RSI thread
+  bool held = false;           // the previous correction resent (hold_while_late)
 };
 
 class RsiDriver {

@@ -59,7 +59,7 @@ struct RsiDriver::Impl {
 
   // Written by the RSI thread only.
   Counter datagrams, replies, stale_skipped, duplicates, reordered, garbage, without_ipoc,
-      ipoc_gaps, late_replies, sessions, link_losses, interval_warnings, overruns, send_errors,
+      ipoc_gaps, late_replies, held_cycles, sessions, link_losses, interval_warnings, overruns, send_errors,
       command_underruns, page_faults, spin_hits, spin_misses;
   std::atomic<std::int64_t> max_delay{0};
   std::atomic<std::uint64_t> last_ipoc{0};
@@ -73,6 +73,7 @@ struct RsiDriver::Impl {
   std::uint64_t last_ipoc_local = 0;
   std::int64_t last_rx_ns = 0;
   std::int64_t last_delay = 0;
+  std::int64_t answered_delay = 0;  // Delay of the telegram answered last in this session
   std::uint64_t cycle_in_session = 0;
   std::int64_t faults_at_start = 0;  // the thread's page faults when set-up was done
   RsiCommand command{};
@@ -84,6 +85,7 @@ struct RsiDriver::Impl {
   bool drain_and_answer();
   bool receive(int slot, std::size_t& size, std::int64_t& t_rx, std::int64_t& wakeup_ns);
   void answer(const RobTelegram& telegram, std::int64_t t_rx, std::int64_t wakeup_ns, const sockaddr_in& source);
+  bool robot_holds(const RobTelegram& telegram, bool new_session) const;
   void record_interval(std::int64_t interval, std::int64_t cycle_ns);
   void check_link(std::int64_t now, std::int64_t link_lost_ns);
   void enter_fault(RsiFault f, const char* detail);

@@ -80,9 +80,10 @@ void RsiDriver::Impl::dump_fault() const {
   spdlog::error("rsi: fault: {}", fault_message());
   const auto entries = recent(32);
   for (const auto& e : entries) {
-    spdlog::error("rsi:   IPOC {} latency {:.0f} us Delay {} RKorr {:.4f} {:.4f} {:.4f} {:.4f} {:.4f} {:.4f}", e.ipoc,
-                  static_cast<double>(e.latency_ns) / 1e3, e.delay, e.cart_correction[0], e.cart_correction[1],
-                  e.cart_correction[2], e.cart_correction[3], e.cart_correction[4], e.cart_correction[5]);
+    spdlog::error("rsi:   IPOC {} latency {:.0f} us Delay {}{} RKorr {:.4f} {:.4f} {:.4f} {:.4f} {:.4f} {:.4f}", e.ipoc,
+                  static_cast<double>(e.latency_ns) / 1e3, e.delay, e.held ? " (held)" : "", e.cart_correction[0],
+                  e.cart_correction[1], e.cart_correction[2], e.cart_correction[3], e.cart_correction[4],
+                  e.cart_correction[5]);
   }
 }
 

@@ -21,13 +21,11 @@ Six six_of(const KukaFrame& f) { return {f.x_mm, f.y_mm, f.z_mm, f.a_deg, f.b_de
 std::string seconds_text(double s) { return fmt::format("{:g} s", s); }
 
 // Runs on the RSI thread: remembers where the session started and, once the planning thread
-// has published a streamer for that session, sends its correction every cycle.
+// has published a streamer for that session, sends its correction every cycle the robot takes
+// (while it holds, the driver resends the last one and calls on_hold: the streamer waits).
 class StreamingHandler : public RsiCycleHandler {
  public:
-  explicit StreamingHandler(bool absolute) : absolute_(absolute) {}
-
   void on_cycle(const RsiCycle& cycle, RsiCommand& command) noexcept override {
-    const bool reply_missed = previous_reply_missed(cycle);
     if (cycle.cycle_in_session == 0) {
       for (std::size_t k = 0; k < 6; ++k) start_[k].store(cycle.telegram.actual_pose[k], std::memory_order_relaxed);
       start_session_.store(cycle.session, std::memory_order_release);
@@ -35,9 +33,11 @@ class StreamingHandler : public RsiCycleHandler {
     if (stop_.load(std::memory_order_relaxed)) command.stop = true;
     CorrectionStreamer* streamer = streamer_.load(std::memory_order_acquire);
     if (!streamer || cycle.session != streamer_session_.load(std::memory_order_relaxed)) return;
-    if (reply_missed) return;  // `command` still holds the correction the robot missed: resend it
     command.cart_correction = six_of(streamer->next_cycle());
     if (streamer->state() == StreamerState::kFault) command.fault = "the correction streamer refused a cycle (limit)";
+  }
+  void on_hold(const RsiCycle&, RsiCommand& command) noexcept override {
+    if (stop_.load(std::memory_order_relaxed)) command.stop = true;
   }
 
   std::uint64_t start_session() const { return start_session_.load(std::memory_order_acquire); }
@@ -53,16 +53,6 @@ class StreamingHandler : public RsiCycleHandler {
   void request_stop() { stop_.store(true); }
 
  private:
-  // Delay > 0: the robot (#ABSOLUTE, HOLDON=1) holds an older correction than our last reply,
-  // because one or more replies missed their cycle (also when we skipped queued telegrams after
-  // a stall, so the IPOC is not the next one). Resending instead of advancing until Delay is 0
-  // keeps every step the robot sees within one cycle's worth; a telegram lost on its way to us
-  // only costs a cycle.
-  bool previous_reply_missed(const RsiCycle& cycle) const {
-    return absolute_ && cycle.cycle_in_session > 0 && cycle.telegram.has_delay && cycle.telegram.delay > 0;
-  }
-
-  bool absolute_;
   std::array<std::atomic<double>, 6> start_{};
   std::atomic<std::uint64_t> start_session_{0};
   std::atomic<CorrectionStreamer*> streamer_{nullptr};
@@ -105,9 +95,11 @@ RsiMoveResult run_rsi_move(const RsiMoveRequest& request, const std::function<vo
   limits.cycle_s = request.driver.cycle_ms / 1000.0;
 
   RsiDriver driver;
-  StreamingHandler handler(robot.absolute_corrections);
+  StreamingHandler handler;
   std::unique_ptr<CorrectionStreamer> streamer;  // outlives the RSI thread (deactivate below)
-  driver.configure(request.driver);
+  RsiDriverSettings driver_settings = request.driver;
+  driver_settings.hold_while_late = robot.absolute_corrections;  // #RELATIVE increments are not held
+  driver.configure(driver_settings);
   if (on_listening) on_listening(driver.bound_port());
   driver.activate(&handler);
   struct Deactivate {

@@ -246,10 +246,19 @@ void RsiDriver::Impl::answer(const RobTelegram& telegram, std::int64_t t_rx, std
     for (std::size_t k = 0; k < 6; ++k) last_pose[k].store(telegram.actual_pose[k], std::memory_order_relaxed);
   }
 
+  const RsiCycle cycle{telegram, t_rx, current_session.load(std::memory_order_relaxed), cycle_in_session};
+  const bool held = current != RsiState::faulted && robot_holds(telegram, new_session);
   if (current == RsiState::faulted) {
     command.stop = true;  // keep the last correction (no jump) and ask the robot to stop
+  } else if (held) {
+    // The robot did not take the last correction: send it again, whatever the handler would.
+    const Six cart = command.cart_correction, axis = command.axis_correction;
+    if (handler) handler->on_hold(cycle, command);
+    command.cart_correction = cart;
+    command.axis_correction = axis;
+    held_cycles.add();
   } else if (handler) {
-    handler->on_cycle(RsiCycle{telegram, t_rx, current_session.load(std::memory_order_relaxed), cycle_in_session}, command);
+    handler->on_cycle(cycle, command);
   } else if (!commands->pop(command)) {
     if (cycle_in_session > 0) command_underruns.add();
   }
@@ -271,7 +280,7 @@ void RsiDriver::Impl::answer(const RobTelegram& telegram, std::int64_t t_rx, std
   latency.add(latency_ns);
   if (static_cast<double>(latency_ns) > settings.overrun_us * 1000.0) overruns.add();
 
-  CycleLogEntry entry{telegram.ipoc, t_rx, latency_ns, telegram.delay, {}, wakeup_ns};
+  CycleLogEntry entry{telegram.ipoc, t_rx, latency_ns, telegram.delay, {}, wakeup_ns, held};
   std::copy(command.cart_correction.begin(), command.cart_correction.end(), entry.cart_correction);
   cycle_log->push(entry);
 
@@ -279,7 +288,21 @@ void RsiDriver::Impl::answer(const RobTelegram& telegram, std::int64_t t_rx, std
   last_ipoc_local = telegram.ipoc;
   last_ipoc.store(telegram.ipoc, std::memory_order_relaxed);
   last_rx_ns = t_rx;
+  answered_delay = telegram.has_delay ? telegram.delay : 0;
   ++cycle_in_session;
+}
+
+// Whether the robot still applies an older correction than our last reply. Delay counts
+// consecutive late replies on a KR C4 (capture: 0, 1, 2, 0). If our last reply missed its cycle,
+// each telegram since counted one more, so Delay is above the Delay of the telegram we answered.
+// If it made it, Delay restarted at 0 and counts only telegrams lost on their way to us since;
+// when those outnumber the answered Delay we hold a cycle we need not have (the move is only
+// delayed). Comparing with the answered Delay rather than with 0 also keeps a controller that
+// counts lates in total (unverified, docs/rsi.md) from freezing the move at its first late.
+// Without a Delay element there is nothing to go by: no hold.
+bool RsiDriver::Impl::robot_holds(const RobTelegram& telegram, bool new_session) const {
+  return settings.hold_while_late && !new_session && cycle_in_session > 0 && telegram.has_delay &&
+         telegram.delay > answered_delay;
 }
 
 void RsiDriver::Impl::record_interval(std::int64_t interval, std::int64_t cycle_ns) {

@@ -31,10 +31,12 @@ class SessionHandler : public rsi::RsiCycleHandler {
     if (stop_.load()) command.stop = true;
     CorrectionStreamer* streamer = streamer_.load();
     if (!streamer || cycle.session != streamer_session_.load()) return;
-    // The robot holds an older correction while it reports lates: resend, as the real handlers do.
-    if (cycle.cycle_in_session > 0 && cycle.telegram.has_delay && cycle.telegram.delay > 0) return;
     const KukaFrame c = streamer->next_cycle();
     command.cart_correction = {c.x_mm, c.y_mm, c.z_mm, c.a_deg, c.b_deg, c.c_deg};
+  }
+  // The robot missed a reply: the driver resends the last correction, the streamer waits.
+  void on_hold(const rsi::RsiCycle&, rsi::RsiCommand& command) noexcept override {
+    if (stop_.load()) command.stop = true;
   }
   std::uint64_t session() const { return session_.load(); }
   KukaFrame start_pose() const {
@@ -69,7 +71,7 @@ class RsiArm {
   const rsi::RsiDriver& driver() const { return driver_; }
 
   // Waits for RSI session number `session` (1 = the first) and takes it over.
-  KukaFrame wait_for_session(std::uint64_t session, double timeout_s = 5) {
+  KukaFrame wait_for_session(std::uint64_t session, double timeout_s = 10) {
     const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
     while (handler_.session() < session) {
       if (std::chrono::steady_clock::now() > end) throw std::runtime_error("no RSI session " + std::to_string(session));
@@ -93,9 +95,16 @@ class RsiArm {
     const Eigen::Isometry3d T_base_goal = T_base_tcp_goal * T_flange_tcp_.inverse();
     const auto trajectory = CartesianTrajectory::linear(streamer_->rest_pose(), T_base_goal, limits);
     streamer_->start(trajectory);
-    const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(trajectory.duration_s() + 5);
+    // Generous: every cycle the robot misses is held, so a loaded machine stretches the move.
+    const double allowed_s = 3 * trajectory.duration_s() + 10;
+    const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(allowed_s);
     while (true) {
-      if (std::chrono::steady_clock::now() > end) throw std::runtime_error("move did not finish");
+      if (std::chrono::steady_clock::now() > end) {
+        throw std::runtime_error("move did not finish within " + std::to_string(allowed_s) + " s (streamer " +
+                                 (streamer_->done() ? "done" : "still moving") + ", " +
+                                 std::to_string(translation_distance_mm(flange(), T_base_goal)) + " mm to go, " +
+                                 std::to_string(driver_.status().counters.held_cycles) + " cycles held)");
+      }
       if (driver_.state() == rsi::RsiState::faulted) throw std::runtime_error(driver_.status().fault_message);
       if (streamer_->done() && translation_distance_mm(flange(), T_base_goal) < 0.05) return;
       std::this_thread::sleep_for(std::chrono::milliseconds(4));

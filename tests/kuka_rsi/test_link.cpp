@@ -349,9 +349,9 @@ namespace {
 class TurnHandler : public RsiCycleHandler {
  public:
   TurnHandler(double deg_per_cycle, double total_deg) : step_deg_(deg_per_cycle), total_deg_(total_deg) {}
-  void on_cycle(const RsiCycle& cycle, RsiCommand& command) noexcept override {
-    // Hold while the robot reports lates (as the real handlers do), so it never sees a double step.
-    if (!(cycle.telegram.has_delay && cycle.telegram.delay > 0)) ++steps_;
+  void on_cycle(const RsiCycle&, RsiCommand& command) noexcept override {
+    // Called only for cycles the robot takes (the driver holds the others), one step each.
+    ++steps_;
     double angle_deg = std::min(total_deg_, step_deg_ * static_cast<double>(steps_));
     if (jump_at.load() != 0 && steps_ >= jump_at.load()) angle_deg += 1.0;
     const Eigen::Vector3d axis = Eigen::Vector3d(0.05, 1.0, 0.02).normalized();
@@ -377,7 +377,7 @@ TEST_CASE("the rotation step limit judges the turn, not A/B/C: a smooth turn thr
     c.max_correction_deg = 180;  // only the step limit is under test
   };
   SECTION("0.15 deg per cycle through the singularity (A and C swing there) keeps the session") {
-    // Slow enough that a late cycle (two turns' worth in the next reply) stays within 0.5 deg.
+    // Slow enough that even a double step (a late cycle the driver did not hold) stays within 0.5 deg.
     TurnHandler handler(0.15, 100);
     Link link(driver_settings(), &handler, loose);
     link.robot->start();

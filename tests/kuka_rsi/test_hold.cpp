@@ -1,0 +1,185 @@
+// The hold rule in the driver (RsiDriverSettings::hold_while_late) against a scripted robot: a
+// plain UDP socket that sends one Rob telegram with a chosen IPOC and Delay at a time and reads
+// the Sen reply, so every case is exact and nothing depends on timing. The handler advances its
+// "trajectory" by 1 mm per on_cycle() call; what the robot receives shows when it was advanced.
+#include <arpa/inet.h>
+#include <poll.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
+#include <catch2/catch.hpp>
+#include <optional>
+
+#include "tests/kuka_rsi/rsi_test_support.h"
+
+using namespace rsi_test;
+
+namespace {
+
+class ScriptedRobot {
+ public:
+  explicit ScriptedRobot(std::uint16_t driver_port) {
+    fd_ = socket(AF_INET, SOCK_DGRAM, 0);
+    REQUIRE(fd_ >= 0);
+    driver_.sin_family = AF_INET;
+    driver_.sin_port = htons(driver_port);
+    driver_.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  }
+  ~ScriptedRobot() { close(fd_); }
+  ScriptedRobot(const ScriptedRobot&) = delete;
+  ScriptedRobot& operator=(const ScriptedRobot&) = delete;
+
+  // Sends telegram `ipoc` reporting `delay`, returns the driver's reply (nullopt: none in 2 s).
+  std::optional<SenTelegram> exchange(std::uint64_t ipoc, std::int64_t delay) {
+    RobTelegram telegram;
+    telegram.has_ipoc = true;
+    telegram.ipoc = ipoc;
+    telegram.has_actual_pose = true;
+    telegram.actual_pose = {500, 0, 500, 0, 0, 180};
+    telegram.has_delay = true;
+    telegram.delay = delay;
+    std::array<char, 2048> out{};
+    const std::size_t size = write_rob(out, telegram, names_, RobFormat{});
+    REQUIRE(size > 0);
+    REQUIRE(sendto(fd_, out.data(), size, 0, reinterpret_cast<const sockaddr*>(&driver_), sizeof(driver_)) ==
+            static_cast<ssize_t>(size));
+    pollfd pfd{fd_, POLLIN, 0};
+    if (poll(&pfd, 1, 2000) != 1) return std::nullopt;
+    std::array<char, 4096> in{};
+    const ssize_t n = recv(fd_, in.data(), in.size(), 0);
+    if (n <= 0) return std::nullopt;
+    SenTelegram reply;
+    if (!parse_sen(std::string_view(in.data(), static_cast<std::size_t>(n)), names_, reply).ok()) return std::nullopt;
+    return reply;
+  }
+
+ private:
+  int fd_ = -1;
+  sockaddr_in driver_{};
+  RsiTelegramNames names_;
+};
+
+// x = 1 mm per cycle it is asked for; on_hold() tries to move y (the driver must not let it) and
+// asks for Stop when told to.
+class SteppingHandler : public RsiCycleHandler {
+ public:
+  void on_cycle(const RsiCycle& cycle, RsiCommand& command) noexcept override {
+    if (cycle.cycle_in_session == 0) steps = 0;
+    command.cart_correction[0] = static_cast<double>(++steps);
+    command.stop = false;
+  }
+  void on_hold(const RsiCycle&, RsiCommand& command) noexcept override {
+    ++holds;
+    command.cart_correction[1] = 99;
+    if (stop_on_hold) command.stop = true;
+  }
+  std::atomic<int> steps{0}, holds{0};
+  std::atomic<bool> stop_on_hold{false};
+};
+
+struct Rig {
+  explicit Rig(bool hold_while_late = true) {
+    auto settings = driver_settings();
+    settings.realtime = false;
+    settings.link_lost_cycles = 1000;  // the script runs at its own pace
+    settings.hold_while_late = hold_while_late;
+    driver.configure(settings);
+    driver.activate(&handler);
+    robot = std::make_unique<ScriptedRobot>(driver.bound_port());
+  }
+  ~Rig() { driver.deactivate(); }
+  // The correction X the robot receives for telegram (ipoc, delay); checks nothing else moved.
+  double x_for(std::uint64_t ipoc, std::int64_t delay) {
+    const auto reply = robot->exchange(ipoc, delay);
+    REQUIRE(reply);
+    REQUIRE(reply->ipoc == ipoc);
+    CHECK(reply->cart_correction[1] == 0.0);
+    stop = reply->stop;
+    return reply->cart_correction[0];
+  }
+  SteppingHandler handler;
+  RsiDriver driver;
+  std::unique_ptr<ScriptedRobot> robot;
+  bool stop = false;
+};
+
+}  // namespace
+
+TEST_CASE("while the robot reports a missed reply the driver resends the last correction and the handler waits") {
+  Rig rig;
+  CHECK(rig.x_for(1000, 0) == 1.0);
+  CHECK(rig.x_for(1004, 0) == 2.0);
+  // Our reply to 1004 was late: the robot still applies 1 mm. It must get 2 mm again, not 3.
+  CHECK(rig.x_for(1008, 1) == 2.0);
+  CHECK(rig.x_for(1012, 2) == 2.0);  // late again
+  CHECK(rig.handler.steps == 2);
+  CHECK(rig.handler.holds == 2);
+  CHECK(rig.x_for(1016, 0) == 3.0);  // it took the resend: one step on
+  CHECK(rig.handler.steps == 3);
+
+  // A stall: we answer 1020, skip five telegrams, and meet the robot at Delay 6.
+  CHECK(rig.x_for(1020, 0) == 4.0);
+  CHECK(rig.x_for(1044, 6) == 4.0);
+  CHECK(rig.x_for(1048, 0) == 5.0);
+
+  // Our reply to 1052 made it (Delay 0 at 1056), then two telegrams never reached us: the robot
+  // counts them as late (Delay 2 at 1068). Delay rose above the answered 0, so we hold once more
+  // than needed; that only delays the move.
+  CHECK(rig.x_for(1052, 0) == 6.0);
+  CHECK(rig.x_for(1068, 2) == 6.0);
+  // Held at Delay 3 (1072), the resend made it, two telegrams lost: Delay 2 at 1084 is below the
+  // Delay we answered, so the robot took our last reply and the move goes on.
+  CHECK(rig.x_for(1072, 3) == 6.0);
+  CHECK(rig.x_for(1084, 2) == 7.0);
+  // A controller that counted lates in total would keep reporting 2: no new late, no hold.
+  CHECK(rig.x_for(1088, 2) == 8.0);
+
+  const auto counters = rig.driver.status().counters;
+  CHECK(counters.held_cycles == 5);
+  CHECK(rig.handler.holds == 5);
+  CHECK(rig.handler.steps == 8);
+  CHECK(counters.late_replies == 7);  // every telegram with Delay > 0, held or not
+  // The cycle log entry is written after the reply went out.
+  REQUIRE(wait_until([&] { return rig.driver.recent_cycles(32).size() == 13; }));
+  const auto log = rig.driver.recent_cycles(32);
+  CHECK(log[2].ipoc == 1008);
+  CHECK(log[2].held);
+  CHECK(log[4].ipoc == 1016);
+  CHECK_FALSE(log[4].held);
+}
+
+TEST_CASE("Stop requested while the robot holds is sent with the held correction") {
+  Rig rig;
+  CHECK(rig.x_for(2000, 0) == 1.0);
+  CHECK(rig.x_for(2004, 0) == 2.0);
+  rig.handler.stop_on_hold = true;
+  CHECK(rig.x_for(2008, 1) == 2.0);
+  CHECK(rig.stop);
+}
+
+TEST_CASE("a new session is never held: its first telegram reaches the handler whatever its Delay") {
+  Rig rig;
+  CHECK(rig.x_for(5000, 0) == 1.0);
+  CHECK(rig.x_for(5004, 0) == 2.0);
+  CHECK(rig.x_for(300, 4) == 1.0);  // IPOC jumped back: a new session, corrections from zero
+  CHECK(rig.driver.session() == 2);
+  CHECK(rig.x_for(304, 5) == 1.0);  // and within it the rule applies again
+  CHECK(rig.x_for(308, 0) == 2.0);
+}
+
+TEST_CASE("with hold_while_late off (#RELATIVE) every cycle reaches the handler") {
+  Rig rig(false);
+  CHECK(rig.x_for(1000, 0) == 1.0);
+  CHECK(rig.x_for(1004, 1) == 2.0);
+  CHECK(rig.x_for(1008, 2) == 3.0);
+  CHECK(rig.handler.holds == 0);
+  CHECK(rig.driver.status().counters.held_cycles == 0);
+}
+
+TEST_CASE("the driver settings follow the correction mode of the cell config") {
+  RobotSpec robot;
+  robot.absolute_corrections = true;
+  CHECK(settings_from(robot).hold_while_late);
+  robot.absolute_corrections = false;
+  CHECK_FALSE(settings_from(robot).hold_while_late);
+}
