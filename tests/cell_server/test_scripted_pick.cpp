@@ -17,7 +17,10 @@ using namespace std::chrono_literals;
 
 namespace {
 
-constexpr double kFast = 200, kSlow = 50;
+constexpr double kFast = 200, kSlow = 50;  // mm/s: transfers, and the last stretch to a part
+// How long a condition that must come may take on a loaded CI machine: generous, since these
+// waits end as soon as the condition holds (the simulated vacuum reaches vacuum_ok in ~40 ms).
+constexpr auto kGenerous = std::chrono::seconds(5);
 
 template <class Predicate>
 bool test_wait(Predicate predicate, std::chrono::milliseconds deadline) {
@@ -27,7 +30,7 @@ bool test_wait(Predicate predicate, std::chrono::milliseconds deadline) {
     std::this_thread::sleep_for(std::chrono::milliseconds(5));
   }
   return predicate();
-}  // mm/s: transfers, and the last stretch to a part
+}
 
 // A collector instead of the TCP stream: always streaming, keeps the last profile counters.
 class CollectingPublisher : public ProfilePublisher {
@@ -79,25 +82,45 @@ struct Cell {
   }
 
   void vacuum(bool on) {
-    const auto r = gripper->execute(on ? gripper::GripperCommand::vacuum_on : gripper::GripperCommand::vacuum_off, 2s);
+    const auto r = gripper->execute(on ? gripper::GripperCommand::vacuum_on : gripper::GripperCommand::vacuum_off, kGenerous);
     REQUIRE(r.ok);
   }
   // The driver's reading, as the daemon would wait for it.
   bool wait_vacuum_ok(std::chrono::milliseconds timeout) {
-    const auto end = std::chrono::steady_clock::now() + timeout;
-    while (std::chrono::steady_clock::now() < end) {
+    return test_wait([&] {
       const auto s = gripper->status();
-      if (s.inputs_valid && s.vacuum_ok) return true;
-      std::this_thread::sleep_for(5ms);
-    }
-    return false;
+      return s.inputs_valid && s.vacuum_ok;
+    }, timeout);
+  }
+  // The vacuum register at `mbar` or more. The driver reads it and the vacuum_ok input one after
+  // the other, so a poll can show vacuum ok beside a level read just before it crossed (589 mbar
+  // once under load): wait for the level itself.
+  bool wait_vacuum_level(double mbar, std::chrono::milliseconds timeout) {
+    return test_wait([&] {
+      const auto s = gripper->status();
+      return s.inputs_valid && s.vacuum_mbar >= mbar;
+    }, timeout);
   }
   // Down onto a point from 30 mm above, vacuum on; whether vacuum ok came within the timeout.
-  bool try_pick_at(const Eigen::Vector3d& p) {
+  bool try_pick_at(const Eigen::Vector3d& p, std::chrono::milliseconds vacuum_timeout) {
     arm.move_cup(cup_at(p + Eigen::Vector3d(0, 0, 30)), kFast);
     arm.move_cup(cup_at(p), kSlow);
     vacuum(true);
-    return wait_vacuum_ok(std::chrono::milliseconds(static_cast<int>(config.picking.vacuum_timeout_ms)));
+    return wait_vacuum_ok(vacuum_timeout);
+  }
+  std::chrono::milliseconds daemon_vacuum_timeout() const {
+    return std::chrono::milliseconds(static_cast<int>(config.picking.vacuum_timeout_ms));
+  }
+  // Vacuum off over `tube`: the pellet drops once the vacuum has fallen below the hold level, a
+  // process in world time; wait until it has left the cup and landed in the tube or stuck in it.
+  bool wait_released_into(int tube) {
+    return test_wait([&] {
+      bool settled = false;
+      server->inspect([&](const CellWorld& w) {
+        settled = !w.held_pellet() && (!w.tube(tube).contents.empty() || w.tube(tube).jammed_pellet);
+      });
+      return settled;
+    }, kGenerous);
   }
   nlohmann::json truth() const { return nlohmann::json::parse(server->truth_json()); }
 
@@ -117,8 +140,9 @@ const Eigen::Vector3d kTube2(700, -12, 180);
 TEST_CASE("real drivers: a misplaced cup leaks, a sealed cup gives vacuum ok, the pellet lands in the aligned tube",
           "[cell_server][pick][integration]") {
   Cell cell(7, "on sealed 1 rsi_silence 200\non inserted 1 modbus_down 300\n");
-  // The cup over the gap between the two pellets: no seal, the generator runs against a leak.
-  CHECK_FALSE(cell.try_pick_at({500, 0, 116}));
+  // The cup over the gap between the two pellets: no seal, the generator runs against a leak; the
+  // daemon would give up after its vacuum timeout.
+  CHECK_FALSE(cell.try_pick_at({500, 0, 116}, cell.daemon_vacuum_timeout()));
   const auto open_cup = cell.gripper->status();
   CHECK(open_cup.vacuum_mbar < 100);
   CHECK_FALSE(open_cup.part_present);
@@ -126,12 +150,11 @@ TEST_CASE("real drivers: a misplaced cup leaks, a sealed cup gives vacuum ok, th
   cell.vacuum(false);
   cell.arm.move_cup(cup_at({500, 0, 146}), kSlow);
 
-  REQUIRE(cell.try_pick_at(kCap));
-  CHECK(cell.wait_vacuum_ok(100ms));
-  CHECK(cell.gripper->status().vacuum_mbar >= cell.config.gripper.vacuum_ok_mbar);
+  REQUIRE(cell.try_pick_at(kCap, kGenerous));
+  CHECK(cell.wait_vacuum_level(cell.config.gripper.vacuum_ok_mbar, kGenerous));
   // The seal silenced the robot for 200 ms: the driver saw the link drop and come back within
   // the same session (shorter than the RSI timeout), and the lift still works.
-  CHECK(test_wait([&] { return cell.arm.driver().status().counters.link_losses >= 1; }, 2s));
+  CHECK(test_wait([&] { return cell.arm.driver().status().counters.link_losses >= 1; }, kGenerous));
   cell.arm.move_cup(cup_at(kCap + Eigen::Vector3d(0, 0, 84)), kSlow);
   CHECK(cell.arm.driver().session() == 1);
   CHECK(cell.server->robot_counters().sessions == 1);
@@ -141,7 +164,7 @@ TEST_CASE("real drivers: a misplaced cup leaks, a sealed cup gives vacuum ok, th
   // Release 5 mm above the mouth (the pellet's bottom 8 mm below the cup).
   cell.arm.move_cup(cup_at(kTube2 + Eigen::Vector3d(0, 0, 5 + 16)), kFast);
   cell.vacuum(false);
-  std::this_thread::sleep_for(100ms);
+  REQUIRE(cell.wait_released_into(2));
   cell.server->inspect([](const CellWorld& w) {
     CHECK_FALSE(w.held_pellet());
     CHECK(w.tube(2).contents == std::vector<int>{1});
@@ -154,7 +177,7 @@ TEST_CASE("real drivers: a misplaced cup leaks, a sealed cup gives vacuum ok, th
   CHECK(truth["events"]["sealed"] == 1);
 
   // The insertion triggered the scripted Modbus outage: the driver reconnects by itself.
-  CHECK(test_wait([&] { return cell.gripper->status().connections >= 2 && cell.gripper->status().connected; }, 3s));
+  CHECK(test_wait([&] { return cell.gripper->status().connections >= 2 && cell.gripper->status().connected; }, kGenerous));
   CHECK(cell.server->stats().faults_applied == 2);
 
   // Loop program: after the daemon ends the session, a new one starts where the robot stands.
@@ -174,11 +197,11 @@ namespace {
 // Pick pellet 1 and release it 2 mm off tube 2's axis (radial clearance 0.3 mm): it jams.
 nlohmann::json pick_and_jam(std::uint64_t seed) {
   Cell cell(seed);
-  REQUIRE(cell.try_pick_at(kCap));
+  REQUIRE(cell.try_pick_at(kCap, kGenerous));
   cell.arm.move_cup(cup_at(kCap + Eigen::Vector3d(0, 0, 84)), kSlow);
   cell.arm.move_cup(cup_at(kTube2 + Eigen::Vector3d(2, 0, 5 + 16)), kFast);
   cell.vacuum(false);
-  std::this_thread::sleep_for(100ms);
+  REQUIRE(cell.wait_released_into(2));
   cell.server->inspect([](const CellWorld& w) {
     CHECK(w.tube(2).contents.empty());
     CHECK(w.tube(2).jammed_pellet == 1);
