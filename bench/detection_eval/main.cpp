@@ -35,6 +35,8 @@ namespace {
 struct Totals {
   int exposed_truth = 0, exposed_found = 0;
   int pickable = 0, pickable_false = 0, pick_valid = 0;
+  int pickable_guessed = 0, pickable_after = 0;  // on the observed mantle stretch; after an earlier pick
+  std::vector<int> batch_free;                   // baseline: only pellets free in the scan itself
   std::vector<double> centre_err, axis_err;  // matched pellets with >= 50 % exposed
   std::vector<double> centre_err_all;         // every matched pellet
   // Exposed pellets with no end in the data (sim source): excluded from centre_err, reported here.
@@ -77,13 +79,35 @@ int match(const std::vector<Cylinder>& truth, const Cylinder& c, double max_cent
   return best;
 }
 
-bool pick_is_valid(const std::vector<Cylinder>& truth, int t, const PickCandidate& pick) {
+// The true pellet a pickable detection claims: within 1 mm and 5 deg; one placed along its axis
+// by a guess claims less: its axis within 1 mm and 5 deg, its centre within the slack along it.
+int truth_for_pick(const std::vector<Cylinder>& truth, const Detection& d, const PickCandidate& pick) {
+  if (pick.axial_slack_mm <= 0) return match(truth, d.pose, 1.0, 5);
+  for (int t = 0; t < static_cast<int>(truth.size()); ++t) {
+    const Eigen::Vector3d offset = d.pose.center_mm - truth[t].center_mm;
+    const double along = offset.dot(truth[t].axis);
+    if (axis_angle_deg(truth[t].axis, d.pose.axis) < 5 && (offset - along * truth[t].axis).norm() < 1.0 &&
+        std::abs(along) <= pick.axial_slack_mm + 0.5)
+      return t;
+  }
+  return -1;
+}
+
+// The cup at the pick point sits on the true pellet's face (its rim inside the face's edges), along
+// the face normal, with nothing above it. `gone`: true pellets already picked.
+bool pick_is_valid(const std::vector<Cylinder>& truth, int t, const PickCandidate& pick, double cup_r,
+                   const std::vector<char>& gone) {
   const Cylinder& c = truth[t];
   if (std::abs(surface_distance(c, pick.pick_point_mm)) > 0.5) return false;
   if (std::acos(std::clamp(surface_normal_near(c, pick.pick_point_mm).dot(pick.approach), -1.0, 1.0)) * 180 / 3.14159265 > 10) return false;
+  const Eigen::Vector3d offset = pick.pick_point_mm - c.center_mm;
+  const double along = offset.dot(c.axis);
+  if (pick.on_cap ? (offset - along * c.axis).norm() > c.radius_mm - cup_r
+                  : std::abs(along) > 0.5 * c.length_mm - cup_r)
+    return false;
   // Nothing else is above the pick point.
   for (int k = 0; k < static_cast<int>(truth.size()); ++k) {
-    if (k == t) continue;
+    if (k == t || gone[static_cast<std::size_t>(k)]) continue;
     const auto hit = top_hit(truth[k], pick.pick_point_mm.x(), pick.pick_point_mm.y());
     if (hit && hit->z > pick.pick_point_mm.z() + 0.5) return false;
   }
@@ -250,25 +274,39 @@ int main(int argc, char** argv) {
                        tc.axis.z(), tilt_deg(tc.axis), exposure_of[t], nearest, angle);
         }
       }
-      const auto plan = plan_picks(dets, exposed_fractions(pile.cloud, dets, pp), pp);
+      const auto free_plan = plan_picks(dets, exposed_fractions(pile.cloud, dets, pp), pp);
+      tot.batch_free.push_back(static_cast<int>(free_plan.batch.size()));
+      const auto plan = plan_picks(pile.cloud, dets, pp);
+      // Batch members are judged against the truth with the earlier members' pellets gone.
+      std::vector<char> gone(pile.pellets.size(), 0);
+      std::vector<std::vector<char>> gone_before(dets.size(), gone);
+      for (int d : plan.batch) {
+        gone_before[static_cast<std::size_t>(d)] = gone;
+        const int t = truth_for_pick(pile.pellets, dets[static_cast<std::size_t>(d)], plan.picks[static_cast<std::size_t>(d)]);
+        if (t >= 0) gone[static_cast<std::size_t>(t)] = 1;
+      }
       for (std::size_t d = 0; d < dets.size(); ++d) {
         if (!plan.picks[d].pickable) continue;
         ++tot.pickable;
+        tot.pickable_guessed += plan.picks[d].axial_slack_mm > 0 ? 1 : 0;
+        tot.pickable_after += plan.picks[d].after.empty() ? 0 : 1;
         if (matched[d] >= 0 && !end_seen[static_cast<std::size_t>(matched[d])]) ++tot.pickable_no_end;
-        const int t = match(pile.pellets, dets[d].pose, 1.0, 5);
+        const int t = truth_for_pick(pile.pellets, dets[d], plan.picks[d]);
         if (t < 0) {
           if (verbose) {
             const int near = match(pile.pellets, dets[d].pose, 3 * R, 90);
             const double dist = near < 0 ? -1 : (dets[d].pose.center_mm - pile.pellets[near].center_mm).norm();
-            std::fprintf(stderr, "%s scene %d detection %zu at %.1f %.1f %.1f: false pickable (nearest truth %d at %.2f mm, %.1f deg), rms %.3f confidence %.2f\n",
+            std::fprintf(stderr, "%s scene %d detection %zu at %.1f %.1f %.1f: false pickable (nearest truth %d at %.2f mm, %.1f deg), rms %.3f confidence %.2f, axial slack %.1f, after %zu picks, %s in the free plan\n",
                          method.c_str(), s, d, dets[d].pose.center_mm.x(), dets[d].pose.center_mm.y(), dets[d].pose.center_mm.z(),
                          near, dist, near < 0 ? 0.0 : axis_angle_deg(dets[d].pose.axis, pile.pellets[near].axis),
-                         dets[d].fit_rms_mm, dets[d].confidence);
+                         dets[d].fit_rms_mm, dets[d].confidence, plan.picks[d].axial_slack_mm, plan.picks[d].after.size(),
+                         free_plan.picks[d].pickable ? "pickable" : "not pickable");
+            std::fprintf(stderr, "    exposed %.2f (with the earlier picks in place %.2f), free-plan reason: %s\n", plan.picks[d].exposed, free_plan.picks[d].exposed, free_plan.picks[d].reason.c_str());
           }
           ++tot.pickable_false;
           continue;
         }
-        tot.pick_valid += pick_is_valid(pile.pellets, t, plan.picks[d]) ? 1 : 0;
+        tot.pick_valid += pick_is_valid(pile.pellets, t, plan.picks[d], 0.5 * pp.cup_diameter_mm, gone_before[d]) ? 1 : 0;
       }
       tot.batch.push_back(static_cast<int>(plan.batch.size()));
       if (sp.pellets == 40) tot.batch40.push_back(static_cast<int>(plan.batch.size()));
@@ -290,8 +328,8 @@ int main(int argc, char** argv) {
               scenes, static_cast<unsigned long long>(seed), static_cast<unsigned long long>(seed + scenes - 1),
               count_list.c_str(),
               total_points / std::max(1, scenes) / 1e6);
-  std::printf("| method | recall (>=50%% exposed) | pickable | false pickable | centre RMS mm | centre max mm | centre RMS all matched | axis mean deg | axis max deg | pick valid | mean batch | batch @40 | CPU ms/scene | no end seen: n, centre RMS, pickable |\n");
-  std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+  std::printf("| method | recall (>=50%% exposed) | pickable | false pickable | centre RMS mm | centre max mm | centre RMS all matched | axis mean deg | axis max deg | pick valid | mean batch (free only) | batch @40 | CPU ms/scene | no end seen: n, centre RMS, pickable | pickable: guessed axis, after a pick |\n");
+  std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
   for (const auto& method : methods) {
     const Totals& t = totals[method];
     double sq = 0, cmax = 0, asum = 0, amax = 0;
@@ -307,12 +345,12 @@ int main(int argc, char** argv) {
     const double rms_no_end = std::sqrt(sq_no_end / std::max<std::size_t>(1, t.centre_err_no_end.size()));
     std::string failed;
     if (t.failures) failed.append(" ").append(std::to_string(t.failures)).append(" failed");
-    std::printf("| %s | %.1f %% (%d/%d) | %d | %d | %.3f | %.3f | %.3f | %.2f | %.2f | %.1f %% | %.1f | %.1f | %.1f | %d, %.2f, %d |%s\n",
+    std::printf("| %s | %.1f %% (%d/%d) | %d | %d | %.3f | %.3f | %.3f | %.2f | %.2f | %.1f %% | %.1f (%.1f) | %.1f | %.1f | %d, %.2f, %d | %d, %d |%s\n",
                 method.c_str(), 100.0 * t.exposed_found / std::max(1, t.exposed_truth), t.exposed_found,
                 t.exposed_truth, t.pickable, t.pickable_false, std::sqrt(sq / n), cmax, rms_all, asum / n, amax,
-                100.0 * t.pick_valid / std::max(1, t.pickable), mean(t.batch), mean(t.batch40),
+                100.0 * t.pick_valid / std::max(1, t.pickable), mean(t.batch), mean(t.batch_free), mean(t.batch40),
                 t.ms / std::max(1, t.scenes - t.failures), t.exposed_no_end, rms_no_end, t.pickable_no_end,
-                failed.c_str());
+                t.pickable_guessed, t.pickable_after, failed.c_str());
   }
   return 0;
 }

@@ -48,6 +48,10 @@ struct Detection {
   // pellet with both ends hidden or shadowed; its centre may be off by axial_uncertainty_mm.
   bool axial_position_observed = true;
   double axial_uncertainty_mm = 0;
+  // The stretch of the upper mantle the data shows, along pose.axis from pose.center (lo <= hi),
+  // when the position along the axis is not observed: surface of this pellet for certain, so a
+  // cup placed on it seals wherever the pellet really is. Both 0: none (or not this pellet's alone).
+  double observed_run_lo_mm = 0, observed_run_hi_mm = 0;
 };
 
 class Detector {

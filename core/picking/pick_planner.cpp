@@ -3,12 +3,13 @@
 #include <algorithm>
 #include <cmath>
 #include <numeric>
+#include <optional>
 #include <sstream>
 
 #include "core/common/error.h"
-#include "core/geometry/cylinder_surface.h"
 #include "core/detection/common/exposure.h"
 #include "core/detection/common/height_grid.h"
+#include "core/geometry/cylinder_surface.h"
 #include "core/picking/contacts.h"
 
 namespace pelletcell {
@@ -18,6 +19,12 @@ using picking::sample_all;
 using picking::surface_gap;
 using picking::tool_gap;
 
+// Neighbours this close to a tool path are remembered with their gap (the clearance score stops
+// growing at 5 mm).
+constexpr double kNearMm = 6.0;
+// The cup rim keeps this far inside the stretch of mantle the data shows.
+constexpr double kRunMarginMm = 0.5;
+
 double tilt_from_vertical_deg(const Eigen::Vector3d& n) {
   return std::acos(std::clamp(n.normalized().z(), -1.0, 1.0)) * 180.0 / 3.14159265358979323846;
 }
@@ -25,11 +32,12 @@ double tilt_from_vertical_deg(const Eigen::Vector3d& n) {
 struct Face {
   Eigen::Vector3d point, approach;
   bool on_cap;
-  std::string problem;  // empty if the cup fits on this face
+  std::string problem;      // empty if the cup fits on this face
+  double axial_slack = 0;   // the pellet may sit this far either way along its axis
 };
 
 Face cap_face(const Cylinder& c, const PickParams& p) {
-  Face f{c.center_mm + 0.5 * c.length_mm * c.axis, c.axis, true, ""};
+  Face f{c.center_mm + 0.5 * c.length_mm * c.axis, c.axis, true, "", 0};
   const double cup_r = 0.5 * p.cup_diameter_mm;
   if (cup_r > c.radius_mm - p.face_margin_mm) f.problem = "cup wider than the cap";
   return f;
@@ -37,7 +45,7 @@ Face cap_face(const Cylinder& c, const PickParams& p) {
 
 Face mantle_face(const Cylinder& c, const PickParams& p) {
   const Eigen::Vector3d n = up_perpendicular(c.axis);
-  Face f{c.center_mm + c.radius_mm * n, n, false, ""};
+  Face f{c.center_mm + c.radius_mm * n, n, false, "", 0};
   const double cup_r = 0.5 * p.cup_diameter_mm, R = c.radius_mm;
   const double sag = cup_r >= R ? 1e9 : R - std::sqrt(R * R - cup_r * cup_r);
   if (sag > p.mantle_sag_tolerance_mm) {
@@ -48,6 +56,44 @@ Face mantle_face(const Cylinder& c, const PickParams& p) {
     f.problem = "cup longer than the mantle";
   }
   return f;
+}
+
+bool axial_guessed(const Detection& d, const PickParams& p) {
+  return !d.axial_position_observed || d.axial_uncertainty_mm > p.max_axial_uncertainty_mm;
+}
+
+std::string axial_problem(const Detection& d) {
+  std::ostringstream m;
+  m << "position along the axis " << (d.axial_position_observed ? "uncertain" : "not in the data") << " (+-"
+    << std::lround(10 * d.axial_uncertainty_mm) / 10.0 << " mm)";
+  return m.str();
+}
+
+// Where the pellet can really be along its axis, from the mantle stretch the data shows: that
+// stretch lies on it, so its centre is within [run_hi - L/2, run_lo + L/2] of the detection's.
+double slack_from_run(const Detection& d) {
+  const double half = 0.5 * d.pose.length_mm;
+  return std::max(std::abs(d.observed_run_hi_mm - half), std::abs(d.observed_run_lo_mm + half));
+}
+
+bool has_run(const Detection& d) { return d.observed_run_hi_mm > d.observed_run_lo_mm; }
+
+// A guessed pellet's cap is wherever its end really is: unknown. Its mantle face moves onto the
+// observed stretch when the cup fits there, and then seals wherever the pellet is.
+void place_on_observed_run(Face& f, const Detection& d, const PickParams& p) {
+  if (!f.problem.empty()) return;
+  if (f.on_cap || !has_run(d)) {
+    f.problem = axial_problem(d);
+    return;
+  }
+  const double inset = 0.5 * p.cup_diameter_mm + p.face_margin_mm + kRunMarginMm;
+  const double lo = d.observed_run_lo_mm + inset, hi = d.observed_run_hi_mm - inset;
+  if (lo > hi) {
+    f.problem = axial_problem(d);
+    return;
+  }
+  f.point += 0.5 * (lo + hi) * d.pose.axis;
+  f.axial_slack = slack_from_run(d);
 }
 
 // Distance the tool path keeps from the bin walls (horizontal), up to the wall top.
@@ -64,17 +110,298 @@ double wall_gap(const Face& f, double tool_r, const PickParams& p) {
   return gap - tool_r;
 }
 
-// Why the pose is not known well enough for a sealed pick (empty if it is).
-std::string pose_problem(const Detection& d, const PickParams& p) {
+std::string fit_problem(const Detection& d, const PickParams& p) {
+  if (d.fit_rms_mm <= p.max_fit_rms_mm) return {};
   std::ostringstream m;
-  if (!d.axial_position_observed) {
-    m << "position along the axis not in the data (+-" << std::lround(10 * d.axial_uncertainty_mm) / 10.0 << " mm)";
-  } else if (d.axial_uncertainty_mm > p.max_axial_uncertainty_mm) {
-    m << "position along the axis uncertain (+-" << std::lround(10 * d.axial_uncertainty_mm) / 10.0 << " mm)";
-  } else if (d.fit_rms_mm > p.max_fit_rms_mm) {
-    m << "weak fit (rms " << std::lround(1000 * d.fit_rms_mm) / 1000.0 << " mm)";
-  }
+  m << "weak fit (rms " << std::lround(1000 * d.fit_rms_mm) / 1000.0 << " mm)";
   return m.str();
+}
+
+// The space a detection may really take: a guessed one is lengthened by its slack both ways.
+Cylinder possible_extent(const Detection& d, const PickParams& p) {
+  Cylinder c = d.pose;
+  if (axial_guessed(d, p)) {
+    const double slack = has_run(d) ? slack_from_run(d) : d.axial_uncertainty_mm;
+    c.length_mm += 2 * std::min(slack, c.length_mm);
+  }
+  return c;
+}
+
+// What is fixed about one face of one candidate; the neighbours are judged later, against the
+// set of pellets already gone.
+struct FaceEval {
+  Face face;
+  double wall_clearance = 1e9;
+  std::vector<std::pair<int, double>> near;  // (pellet, tool gap) within kNearMm, by pellet index
+};
+
+struct Candidate {
+  std::vector<FaceEval> faces;  // most upright approach first
+  std::vector<int> lying_on;    // pellets touching it from above
+  std::string fit_problem;
+  double exposed = 0;                  // with every detection in place
+  int expected_cells = 0, observed_cells = 0;
+  std::vector<int> occluded_by;        // cells covered by each other detection (cloud planning only)
+};
+
+struct Outcome {
+  PickCandidate pick;
+  double clearance = 0;
+};
+
+class Planner {
+ public:
+  Planner(const std::vector<Detection>& detections, const PickParams& params)
+      : detections_(detections), params_(params), n_(static_cast<int>(detections.size())) {
+    if (!(params.cup_diameter_mm > 0)) throw Error("plan_picks: cup diameter must be positive");
+    tool_r_ = std::max(0.5 * params.cup_diameter_mm, params.tool_radius_mm);
+    for (const auto& d : detections) extents_.push_back(possible_extent(d, params));
+    samples_ = sample_all(extents_, 1.0);
+    touching_.assign(n_, std::vector<char>(n_, 0));
+    for (int i = 0; i < n_; ++i)
+      for (int j = i + 1; j < n_; ++j) {
+        const bool t = surface_gap(extents_[i], samples_[i], extents_[j], samples_[j]) < params.contact_tolerance_mm;
+        touching_[i][j] = touching_[j][i] = t ? 1 : 0;
+      }
+    pile_top_ = params.bin.floor_z_mm + 1;
+    for (const auto& d : detections) pile_top_ = std::max(pile_top_, d.pose.center_mm.z() + half_extents(d.pose).z());
+    candidates_.resize(n_);
+    for (int i = 0; i < n_; ++i) describe(i);
+  }
+
+  void set_exposure(int i, double fraction) { candidates_[i].exposed = fraction; }
+
+  void measure_exposure(const PointCloud& cloud) {
+    HeightGridParams gp;
+    gp.cell_mm = std::clamp(params_.pellet.diameter_mm / 24.0, 0.25, 0.5);
+    const HeightGrid grid(cloud, params_.bin, gp);
+    ExposureParams ep;
+    ep.max_incidence_deg = params_.max_incidence_deg;
+    for (int i = 0; i < n_; ++i) {
+      Candidate& c = candidates_[i];
+      c.occluded_by.assign(n_, 0);
+      const Exposure e = pellet_exposure(grid, detections_[i].pose, ep, [&](const Eigen::Vector3f& p) {
+        if (const int j = covering(i, p); j >= 0) ++c.occluded_by[j];
+      });
+      c.exposed = e.fraction();
+      c.expected_cells = e.expected_cells;
+      c.observed_cells = e.observed_cells;
+    }
+  }
+
+  // The candidate judged with the pellets in `gone` already picked.
+  Outcome judge(int i, const std::vector<char>& gone) const {
+    const Candidate& c = candidates_[i];
+    Outcome out;
+    PickCandidate& pick = out.pick;
+    std::string problem;
+    const FaceEval* chosen = nullptr;
+    double clearance = -1;
+    std::vector<int> after;
+    for (const FaceEval& f : c.faces) {
+      std::string face_problem = f.face.problem;
+      double face_clearance = f.wall_clearance;
+      std::vector<int> face_after;
+      for (const auto& [j, gap] : f.near) {
+        if (!face_problem.empty()) break;
+        if (gone[j]) {
+          if (gap < params_.clearance_mm) face_after.push_back(j);
+          continue;
+        }
+        face_clearance = std::min(face_clearance, gap);
+        if (gap < params_.clearance_mm) face_problem = "tool path hits pellet " + std::to_string(j);
+      }
+      if (face_problem.empty()) {
+        chosen = &f;
+        clearance = face_clearance;
+        after = std::move(face_after);
+        break;  // faces are sorted by how upright the approach is: the first feasible one wins
+      }
+      if (problem.empty()) problem = face_problem;
+    }
+    const FaceEval& shown = chosen ? *chosen : c.faces.front();
+    pick.pick_point_mm = shown.face.point;
+    pick.approach = shown.face.approach;
+    pick.on_cap = shown.face.on_cap;
+    pick.axial_slack_mm = shown.face.axial_slack;
+    if (chosen) problem.clear();
+    for (int j : c.lying_on) {
+      if (!problem.empty()) break;
+      if (gone[j]) after.push_back(j);
+      else problem = "pellet " + std::to_string(j) + " lies on it";
+    }
+    if (problem.empty()) problem = c.fit_problem;
+    pick.exposed = exposed_after(i, gone);
+    if (problem.empty() && pick.exposed < params_.min_exposed) {
+      std::ostringstream m;
+      m << "only " << std::lround(100 * pick.exposed) << " % exposed";
+      problem = m.str();
+    }
+    pick.pickable = problem.empty();
+    pick.reason = problem;
+    std::sort(after.begin(), after.end());
+    after.erase(std::unique(after.begin(), after.end()), after.end());
+    pick.after = pick.pickable ? after : std::vector<int>{};
+    const double height = std::clamp((pick.pick_point_mm.z() - params_.bin.floor_z_mm) /
+                                         std::max(1.0, pile_top_ - params_.bin.floor_z_mm), 0.0, 1.0);
+    const double clearance_factor = chosen ? std::clamp(clearance / 5.0, 0.2, 1.0) : 0.2;
+    pick.score = std::clamp(pick.exposed, 0.0, 1.0) * (0.5 + 0.5 * height) * clearance_factor;
+    out.clearance = clearance;
+    return out;
+  }
+
+  // May `k` follow the earlier member `m` in one batch? Not if they touch (picking m could move
+  // k) unless m lay on k and is lifted off it, nor if m's tool path passes near k.
+  bool may_follow(int k, int m, const PickCandidate& pick_m, bool sequential) const {
+    if (touching_[k][m]) {
+      const auto& on_k = candidates_[k].lying_on;
+      if (!sequential || std::find(on_k.begin(), on_k.end(), m) == on_k.end()) return false;
+    }
+    return tool_gap(pick_m.pick_point_mm, pick_m.approach, params_.tool_length_mm, tool_r_, samples_[k]) >=
+           params_.batch_margin_mm;
+  }
+
+  int size() const { return n_; }
+
+ private:
+  void describe(int i) {
+    const Detection& d = detections_[i];
+    Candidate& c = candidates_[i];
+    std::vector<Face> faces;
+    switch (d.cls) {
+      case PelletClass::standing: faces = {cap_face(d.pose, params_)}; break;
+      case PelletClass::lying: faces = {mantle_face(d.pose, params_)}; break;
+      case PelletClass::tilted: faces = {cap_face(d.pose, params_), mantle_face(d.pose, params_)}; break;
+    }
+    std::sort(faces.begin(), faces.end(), [](const Face& a, const Face& b) { return a.approach.z() > b.approach.z(); });
+    for (Face& f : faces) {
+      if (f.problem.empty() && tilt_from_vertical_deg(f.approach) > params_.cup_max_tilt_deg) {
+        std::ostringstream m;
+        m << "approach tilted " << std::lround(tilt_from_vertical_deg(f.approach)) << " deg (limit "
+          << params_.cup_max_tilt_deg << ")";
+        f.problem = m.str();
+      }
+      if (axial_guessed(d, params_)) place_on_observed_run(f, d, params_);
+      FaceEval fe;
+      if (f.problem.empty()) {
+        fe.wall_clearance = wall_gap(f, tool_r_, params_);
+        if (fe.wall_clearance < params_.clearance_mm) f.problem = "tool path too close to the bin wall";
+      }
+      if (f.problem.empty()) {
+        for (int j = 0; j < n_; ++j) {
+          if (j == i) continue;
+          const double g = tool_gap(f.point, f.approach, params_.tool_length_mm, tool_r_, samples_[j]);
+          if (g < kNearMm) fe.near.emplace_back(j, g);
+        }
+      }
+      fe.face = std::move(f);
+      c.faces.push_back(std::move(fe));
+    }
+    for (int j = 0; j < n_; ++j) {
+      if (j != i && touching_[i][j] && extents_[j].center_mm.z() > extents_[i].center_mm.z() + 0.25 * extents_[i].radius_mm)
+        c.lying_on.push_back(j);
+    }
+    c.fit_problem = fit_problem(d, params_);
+  }
+
+  // Which other detection's top surface the point measured above pellet i lies on (-1: none).
+  int covering(int i, const Eigen::Vector3f& p) const {
+    for (int j = 0; j < n_; ++j) {
+      if (j == i) continue;
+      const auto hit = top_hit(detections_[j].pose, p.x(), p.y());
+      if (hit && std::abs(hit->z - p.z()) <= 1.0) return j;
+    }
+    return -1;
+  }
+
+  // Share of what the scanner could see of pellet i that the data shows, not counting the cells
+  // covered by pellets since picked (unknown now, neither for nor against it).
+  double exposed_after(int i, const std::vector<char>& gone) const {
+    const Candidate& c = candidates_[i];
+    if (c.occluded_by.empty()) return c.exposed;
+    int expected = c.expected_cells;
+    for (int j = 0; j < n_; ++j)
+      if (gone[j]) expected -= c.occluded_by[j];
+    return expected > 0 ? static_cast<double>(c.observed_cells) / expected : 0.0;
+  }
+
+  const std::vector<Detection>& detections_;
+  const PickParams& params_;
+  const int n_;
+  double tool_r_ = 0;
+  double pile_top_ = 0;
+  std::vector<Cylinder> extents_;
+  std::vector<std::vector<Eigen::Vector3d>> samples_;
+  std::vector<std::vector<char>> touching_;
+  std::vector<Candidate> candidates_;
+};
+
+std::vector<int> pickable_first(const std::vector<PickCandidate>& picks) {
+  std::vector<int> order(picks.size());
+  std::iota(order.begin(), order.end(), 0);
+  std::stable_sort(order.begin(), order.end(), [&](int a, int b) {
+    if (picks[a].pickable != picks[b].pickable) return picks[a].pickable;
+    return picks[a].score > picks[b].score;
+  });
+  return order;
+}
+
+// Every pellet judged with none gone; the batch: walk the order, take what may follow every
+// earlier member.
+PickPlan plan_free_batch(const Planner& planner) {
+  const int n = planner.size();
+  PickPlan plan;
+  const std::vector<char> none(n, 0);
+  for (int i = 0; i < n; ++i) plan.picks.push_back(planner.judge(i, none).pick);
+  plan.order = pickable_first(plan.picks);
+  for (int k : plan.order) {
+    if (!plan.picks[k].pickable) break;
+    const bool ok = std::all_of(plan.batch.begin(), plan.batch.end(),
+                                [&](int m) { return planner.may_follow(k, m, plan.picks[m], false); });
+    if (ok) plan.batch.push_back(k);
+  }
+  return plan;
+}
+
+// The batch grown one pick at a time: after each member is taken as gone, every other pellet is
+// judged again and the best that may now be picked and may follow every member joins.
+PickPlan plan_sequential_batch(const Planner& planner, const PickVeto& veto) {
+  const int n = planner.size();
+  PickPlan plan;
+  std::vector<char> gone(n, 0), refused(n, 0);
+  // The veto looks at the pick point and approach: asked again only when they changed.
+  std::vector<std::optional<Eigen::Vector3d>> approved_at(n);
+  for (int i = 0; i < n; ++i) plan.picks.push_back(planner.judge(i, gone).pick);
+  while (true) {
+    int best = -1;
+    PickCandidate best_pick;
+    for (int k = 0; k < n; ++k) {
+      if (gone[k] || refused[k]) continue;
+      PickCandidate pick = planner.judge(k, gone).pick;
+      if (!pick.pickable || (best >= 0 && pick.score <= best_pick.score)) continue;
+      const bool ok = std::all_of(plan.batch.begin(), plan.batch.end(),
+                                  [&](int m) { return planner.may_follow(k, m, plan.picks[m], true); });
+      if (!ok) continue;
+      const bool approved = approved_at[k] && (*approved_at[k] - pick.pick_point_mm).norm() < 1e-9;
+      if (veto && !approved) {
+        if (std::string why = veto(k, pick); !why.empty()) {
+          refused[k] = 1;
+          plan.picks[k].pickable = false;
+          plan.picks[k].reason = std::move(why);
+          continue;
+        }
+        approved_at[k] = pick.pick_point_mm;
+      }
+      best = k;
+      best_pick = std::move(pick);
+    }
+    if (best < 0) break;
+    plan.picks[best] = std::move(best_pick);
+    plan.batch.push_back(best);
+    gone[best] = 1;
+  }
+  plan.order = pickable_first(plan.picks);
+  return plan;
 }
 
 }  // namespace
@@ -104,119 +431,16 @@ std::vector<double> exposed_fractions(const PointCloud& cloud, const std::vector
 PickPlan plan_picks(const std::vector<Detection>& detections, const std::vector<double>& exposed,
                     const PickParams& params) {
   if (exposed.size() != detections.size()) throw Error("plan_picks: one exposure per detection expected");
-  if (!(params.cup_diameter_mm > 0)) throw Error("plan_picks: cup diameter must be positive");
-  const int n = static_cast<int>(detections.size());
-  std::vector<Cylinder> pellets;
-  for (const auto& d : detections) pellets.push_back(d.pose);
-  const auto samples = sample_all(pellets, 1.0);
-  const double tool_r = std::max(0.5 * params.cup_diameter_mm, params.tool_radius_mm);
+  Planner planner(detections, params);
+  for (int i = 0; i < planner.size(); ++i) planner.set_exposure(i, exposed[static_cast<std::size_t>(i)]);
+  return plan_free_batch(planner);
+}
 
-  // Which pellets touch, and which one lies on which.
-  std::vector<std::vector<char>> touching(n, std::vector<char>(n, 0));
-  for (int i = 0; i < n; ++i)
-    for (int j = i + 1; j < n; ++j) {
-      const bool t = surface_gap(pellets[i], samples[i], pellets[j], samples[j]) < params.contact_tolerance_mm;
-      touching[i][j] = touching[j][i] = t ? 1 : 0;
-    }
-  double pile_top = params.bin.floor_z_mm + 1;
-  for (const auto& c : pellets) pile_top = std::max(pile_top, c.center_mm.z() + half_extents(c).z());
-
-  PickPlan plan;
-  plan.picks.resize(n);
-  for (int i = 0; i < n; ++i) {
-    PickCandidate& pick = plan.picks[i];
-    const Cylinder& c = pellets[i];
-    pick.exposed = exposed[i];
-    std::vector<Face> faces;
-    switch (detections[i].cls) {
-      case PelletClass::standing: faces = {cap_face(c, params)}; break;
-      case PelletClass::lying: faces = {mantle_face(c, params)}; break;
-      case PelletClass::tilted: faces = {cap_face(c, params), mantle_face(c, params)}; break;
-    }
-    std::sort(faces.begin(), faces.end(), [](const Face& a, const Face& b) { return a.approach.z() > b.approach.z(); });
-    std::string first_problem;
-    double best_clearance = -1;
-    const Face* chosen = nullptr;
-    for (const Face& f : faces) {
-      std::string problem = f.problem;
-      double clearance = 1e9;
-      if (problem.empty() && tilt_from_vertical_deg(f.approach) > params.cup_max_tilt_deg) {
-        std::ostringstream m;
-        m << "approach tilted " << std::lround(tilt_from_vertical_deg(f.approach)) << " deg (limit "
-          << params.cup_max_tilt_deg << ")";
-        problem = m.str();
-      }
-      if (problem.empty()) {
-        const double wg = wall_gap(f, tool_r, params);
-        clearance = wg;
-        if (wg < params.clearance_mm) problem = "tool path too close to the bin wall";
-      }
-      for (int j = 0; j < n && problem.empty(); ++j) {
-        if (j == i) continue;
-        const double g = tool_gap(f.point, f.approach, params.tool_length_mm, tool_r, samples[j]);
-        clearance = std::min(clearance, g);
-        if (g < params.clearance_mm) problem = "tool path hits pellet " + std::to_string(j);
-      }
-      if (problem.empty()) {
-        if (clearance > best_clearance) {
-          best_clearance = clearance;
-          chosen = &f;
-        }
-        break;  // faces are sorted by how upright the approach is: the first feasible one wins
-      }
-      if (first_problem.empty()) first_problem = problem;
-    }
-    const Face& shown = chosen ? *chosen : faces.front();
-    pick.pick_point_mm = shown.point;
-    pick.approach = shown.approach;
-    pick.on_cap = shown.on_cap;
-    for (int j = 0; j < n && first_problem.empty(); ++j) {
-      if (j != i && touching[i][j] && pellets[j].center_mm.z() > c.center_mm.z() + 0.25 * c.radius_mm) {
-        first_problem = "pellet " + std::to_string(j) + " lies on it";
-      }
-    }
-    if (first_problem.empty() && chosen == nullptr) first_problem = "no feasible face";
-    if (first_problem.empty()) first_problem = pose_problem(detections[i], params);
-    if (first_problem.empty() && pick.exposed < params.min_exposed) {
-      std::ostringstream m;
-      m << "only " << std::lround(100 * pick.exposed) << " % exposed";
-      first_problem = m.str();
-    }
-    pick.pickable = first_problem.empty();
-    pick.reason = first_problem;
-    const double height = std::clamp((pick.pick_point_mm.z() - params.bin.floor_z_mm) /
-                                         std::max(1.0, pile_top - params.bin.floor_z_mm), 0.0, 1.0);
-    const double clearance_factor = chosen ? std::clamp(best_clearance / 5.0, 0.2, 1.0) : 0.2;
-    pick.score = std::clamp(pick.exposed, 0.0, 1.0) * (0.5 + 0.5 * height) * clearance_factor;
-  }
-
-  plan.order.resize(n);
-  std::iota(plan.order.begin(), plan.order.end(), 0);
-  std::stable_sort(plan.order.begin(), plan.order.end(), [&](int a, int b) {
-    if (plan.picks[a].pickable != plan.picks[b].pickable) return plan.picks[a].pickable;
-    return plan.picks[a].score > plan.picks[b].score;
-  });
-
-  // A later batch member may not touch an earlier one (picking it could move the later one) and
-  // no earlier tool path may pass near it.
-  for (int k : plan.order) {
-    if (!plan.picks[k].pickable) break;
-    bool ok = true;
-    for (int m : plan.batch) {
-      if (touching[k][m]) {
-        ok = false;
-        break;
-      }
-      const auto& pm = plan.picks[m];
-      if (tool_gap(pm.pick_point_mm, pm.approach, params.tool_length_mm, tool_r, samples[k]) <
-          params.batch_margin_mm) {
-        ok = false;
-        break;
-      }
-    }
-    if (ok) plan.batch.push_back(k);
-  }
-  return plan;
+PickPlan plan_picks(const PointCloud& cloud, const std::vector<Detection>& detections, const PickParams& params,
+                    const PickVeto& veto) {
+  Planner planner(detections, params);
+  planner.measure_exposure(cloud);
+  return plan_sequential_batch(planner, veto);
 }
 
 }  // namespace pelletcell

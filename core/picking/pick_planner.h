@@ -4,6 +4,7 @@
 // and the batch: the pellets that can be picked one after another without rescanning because no
 // pick in the batch touches, uncovers or passes near a later one.
 #include <Eigen/Core>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -43,6 +44,12 @@ struct PickCandidate {
   double score = 0;
   bool pickable = false;
   std::string reason;  // why not pickable; empty when pickable
+  // The detection's position along its axis is a guess (+- this, mm); the cup is on the stretch
+  // of mantle the data shows, so it seals wherever the pellet really is. 0: the pose is known.
+  double axial_slack_mm = 0;
+  // Batch members that must be picked before this one: they lie on it or block its tool path
+  // (pickable only after them; empty for a pellet that is free in the scan itself).
+  std::vector<int> after;
 };
 
 struct PickPlan {
@@ -55,8 +62,20 @@ struct PickPlan {
 std::vector<double> exposed_fractions(const PointCloud& cloud, const std::vector<Detection>& detections,
                                       const PickParams& params);
 
-// `exposed` has one value per detection (from exposed_fractions or elsewhere).
+// `exposed` has one value per detection (from exposed_fractions or elsewhere). The batch holds
+// only pellets that are free in the scan itself (no `after`).
 PickPlan plan_picks(const std::vector<Detection>& detections, const std::vector<double>& exposed,
                     const PickParams& params);
+
+// Optional last word on a pick about to join the batch (e.g. no reachable release over the
+// tubes): a non-empty reason keeps it out, and out of `picks[..].pickable`.
+using PickVeto = std::function<std::string(int detection, const PickCandidate& pick)>;
+
+// From the scan's cloud: exposure is measured here, with what covers each pellet, so the batch
+// continues past the pellets free in the scan: a pellet that an earlier batch member lies on or
+// blocks joins after it, when the data shows enough of it once that member is gone and it does
+// not touch any other earlier member.
+PickPlan plan_picks(const PointCloud& cloud, const std::vector<Detection>& detections, const PickParams& params,
+                    const PickVeto& veto = {});
 
 }  // namespace pelletcell

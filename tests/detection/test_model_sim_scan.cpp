@@ -120,6 +120,13 @@ TEST_CASE("model on scanner-model clouds: a lying pellet in the wall shadow agai
   CHECK((dets[static_cast<std::size_t>(l)].pose.center_mm - lying.center_mm).norm() < 0.5);
   CHECK_FALSE(dets[static_cast<std::size_t>(l)].axial_position_observed);
   CHECK(dets[static_cast<std::size_t>(l)].axial_uncertainty_mm > 0.5);
+  // The mantle stretch it reports as seen is on the true pellet, end to end (a cup put there seals).
+  const Detection& d = dets[static_cast<std::size_t>(l)];
+  REQUIRE(d.observed_run_hi_mm > d.observed_run_lo_mm);
+  for (double t : {d.observed_run_lo_mm, d.observed_run_hi_mm}) {
+    const double along_truth = (d.pose.center_mm + t * d.pose.axis - lying.center_mm).dot(lying.axis);
+    CHECK(std::abs(along_truth) <= 0.5 * lying.length_mm + 0.3);
+  }
 }
 
 TEST_CASE("model on scanner-model clouds: the scan view tells a wall shadow from a free end", "[model][sim]") {
@@ -160,5 +167,8 @@ TEST_CASE("model on scanner-model clouds: a mantle run longer than a pellet is p
     REQUIRE(k >= 0);
     CHECK((dets[static_cast<std::size_t>(k)].pose.center_mm - t.center_mm).norm() < 0.15);
     CHECK_FALSE(dets[static_cast<std::size_t>(k)].axial_position_observed);
+    // The run goes on into the neighbour: no stretch is claimed as this pellet's own.
+    CHECK(dets[static_cast<std::size_t>(k)].observed_run_lo_mm == 0);
+    CHECK(dets[static_cast<std::size_t>(k)].observed_run_hi_mm == 0);
   }
 }

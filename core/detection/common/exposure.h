@@ -25,4 +25,16 @@ struct Exposure {
 
 Exposure pellet_exposure(const HeightGrid& grid, const Cylinder& pellet, const ExposureParams& params = {});
 
+// The same, and for every occluded cell its measured point (what lies above the pellet there),
+// so a caller can tell which neighbour covers it.
+template <typename OnOccluded>
+Exposure pellet_exposure(const HeightGrid& grid, const Cylinder& pellet, const ExposureParams& params,
+                         OnOccluded&& on_occluded);
+
+}  // namespace pelletcell
+
+#include "core/detection/common/exposure_impl.h"
+
+namespace pelletcell {
+
 }  // namespace pelletcell

@@ -189,6 +189,11 @@ class ModelDetector final : public Detector {
       d.confidence = std::clamp(fit->exposure.fraction(), 0.0, 1.0) * fit_quality * (fit->axial_observed ? 1.0 : 0.5);
       d.axial_position_observed = fit->axial_observed;
       d.axial_uncertainty_mm = fit->axial_uncertainty_mm;
+      if (fit->run_own) {
+        const double sign = d.pose.axis.dot(fit->pose.axis) < 0 ? -1.0 : 1.0;
+        d.observed_run_lo_mm = std::min(sign * fit->run_lo_mm, sign * fit->run_hi_mm);
+        d.observed_run_hi_mm = std::max(sign * fit->run_lo_mm, sign * fit->run_hi_mm);
+      }
       out.push_back(d);
     }
     return out;

@@ -185,6 +185,7 @@ struct AxialPlacement {
   bool guessed = false;  // from a shadowed end or the middle (not from a window of a longer run)
   double uncertainty_mm = 0;
   double run_lo = 0, run_hi = 0;  // relative to the placed centre
+  bool run_own = false;           // the run is no longer than the pellet: its own surface
 };
 
 // An end proven real fixes the position to about this (raw-point extent against the true end).
@@ -274,6 +275,7 @@ void place_along_axis(const HeightGrid& grid, Cylinder& cyl, const ModelParams& 
   cyl.center_mm += t_c * a;
   placement.run_lo = t_lo - t_c;
   placement.run_hi = t_hi - t_c;
+  placement.run_own = extent <= L + 1.0;
 }
 
 Cylinder perturbed(const Cylinder& c, const Eigen::Matrix<double, 5, 1>& d, const Eigen::Vector3d& u,
@@ -387,6 +389,7 @@ FitResult fit_pellet(const HeightGrid& grid, const Cylinder& initial, const Mode
   result.axial_uncertainty_mm = placement.uncertainty_mm;
   result.run_lo_mm = placement.run_lo;
   result.run_hi_mm = placement.run_hi;
+  result.run_own = placement.run_own;
   result.rim_points = static_cast<int>(rim.size());
   const Support final_support = gather_support(grid, cyl, params.support_tolerance_mm);
   double sq = 0;

@@ -26,6 +26,7 @@ struct FitResult {
   bool axial_guessed = false;  // placed from a shadowed end or the middle: may slide along the axis
   double axial_uncertainty_mm = 0;
   double run_lo_mm = 0, run_hi_mm = 0;  // the observed mantle run along the axis, from the centre
+  bool run_own = false;  // the run is this pellet's surface alone (not continuing into a neighbour)
   Exposure exposure;
   double score = 0;
   bool plausible = false;  // passes support, residual and see-through checks
