@@ -298,7 +298,7 @@ void CellController::Impl::release_over(int tube, int pellet) {
   devices.set_vacuum(false);
   devices.blow_off();
   double waited = 0;
-  while (devices.gripper().part_present) {
+  while (part_still_held()) {
     if (waited >= kReleaseWaitMs) throw DeviceError("the part did not leave the cup over tube " + std::to_string(tube));
     devices.sleep_ms(kReleasePollMs);
     waited += kReleasePollMs;
@@ -420,7 +420,23 @@ void CellController::Impl::up_to_transfer_height() {
   move(T, transfer_speed());
 }
 
-bool CellController::Impl::part_still_held() { return devices.gripper().part_present; }
+// A gripper link that is down (or just back, inputs not yet polled) reads "no part" without
+// knowing: that is not a drop. The coupler keeps the vacuum valve as it is, so the check waits for
+// a reading with fresh inputs; a link that stays down is a fault (vacuum kept, part on the cup).
+bool CellController::Impl::part_still_held() {
+  constexpr double kLinkRideOutMs = 5000;  // as the gripper driver's command ride-out
+  constexpr double kLinkPollMs = 20;
+  GripperReading g = devices.gripper();
+  for (double waited = 0; !g.connected; waited += kLinkPollMs) {
+    if (waited >= kLinkRideOutMs) {
+      throw DeviceError("gripper not connected for " + std::to_string(static_cast<int>(kLinkRideOutMs)) +
+                        " ms: cannot tell whether the part is still on the cup");
+    }
+    devices.sleep_ms(kLinkPollMs);
+    g = devices.gripper();
+  }
+  return g.part_present;
+}
 
 double CellController::Impl::transfer_speed() const { return 0.8 * config.robot.max_speed_mm_s; }
 

@@ -1,24 +1,45 @@
 #include "daemon/devices/gripper_link.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <string>
 #include <thread>
 
 #include "core/common/error.h"
 
 namespace pelletcell::devices {
 
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+Clock::time_point after_ms(double ms) {
+  return Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double, std::milli>(ms));
+}
+
+// The driver is on its way back to the device; a faulted link (the device refuses our map) or a
+// deactivated one will not come back by waiting.
+bool link_coming_back(gripper::GripperLinkState state) {
+  return state == gripper::GripperLinkState::connecting || state == gripper::GripperLinkState::reconnecting;
+}
+
+constexpr auto kRetryPause = std::chrono::milliseconds(20);
+
+}  // namespace
+
 cell::GripperReading reading_of(const gripper::GripperStatus& status) {
+  const bool fresh = status.connected && status.inputs_valid;
   cell::GripperReading reading;
-  reading.connected = status.connected;
-  reading.vacuum_ok = status.connected && status.inputs_valid && status.vacuum_ok;
-  reading.part_present = status.connected && status.inputs_valid && status.part_present;
-  reading.vacuum_mbar = status.inputs_valid ? status.vacuum_mbar : 0.0;
+  reading.connected = fresh;
+  reading.vacuum_ok = fresh && status.vacuum_ok;
+  reading.part_present = fresh && status.part_present;
+  reading.vacuum_mbar = fresh ? status.vacuum_mbar : 0.0;
   return reading;
 }
 
-GripperLink::GripperLink(std::unique_ptr<gripper::GripperIo> io)
-    : io_(io ? std::move(io) : gripper::make_modbus_gripper_io()) {}
+GripperLink::GripperLink(std::unique_ptr<gripper::GripperIo> io, double ride_out_ms)
+    : io_(io ? std::move(io) : gripper::make_modbus_gripper_io()), ride_out_ms_(std::max(0.0, ride_out_ms)) {}
 
 void GripperLink::configure(const gripper::GripperIoSettings& settings) {
   io_->configure(settings);
@@ -29,11 +50,19 @@ void GripperLink::deactivate() { io_->deactivate(); }
 
 cell::GripperReading GripperLink::execute(gripper::GripperCommand command) {
   const auto timeout = std::chrono::milliseconds(static_cast<long>(std::ceil(settings_.map.timeout_ms)));
-  const gripper::GripperResult result = io_->execute(command, timeout);
-  if (!result.ok) {
-    throw DeviceError(std::string("gripper ") + gripper::to_string(command) + " failed: " + result.error);
+  const auto ride_out_end = after_ms(ride_out_ms_);
+  // Every command is a coil write (blow_off a pulse): repeating one that may have reached the
+  // device before the link dropped does no harm.
+  for (int attempt = 1;; ++attempt) {
+    const gripper::GripperResult result = io_->execute(command, timeout);
+    if (result.ok) return reading_of(result.status);
+    if (!link_coming_back(io_->status().state) || Clock::now() >= ride_out_end) {
+      throw DeviceError(std::string("gripper ") + gripper::to_string(command) + " failed" +
+                        (attempt > 1 ? " (" + std::to_string(attempt) + " attempts while the link reconnected)" : "") +
+                        ": " + result.error);
+    }
+    std::this_thread::sleep_for(kRetryPause);
   }
-  return reading_of(result.status);
 }
 
 cell::GripperReading GripperLink::set_vacuum(bool on) {
@@ -44,13 +73,16 @@ cell::GripperReading GripperLink::reading() const { return reading_of(io_->statu
 gripper::GripperStatus GripperLink::status() const { return io_->status(); }
 
 bool GripperLink::wait_vacuum_ok(double timeout_ms, double poll_ms) const {
-  const auto deadline = std::chrono::steady_clock::now() +
-                        std::chrono::duration_cast<std::chrono::steady_clock::duration>(
-                            std::chrono::duration<double, std::milli>(std::max(0.0, timeout_ms)));
+  const auto poll = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double, std::milli>(poll_ms));
+  auto deadline = after_ms(std::max(0.0, timeout_ms));
+  const auto latest = after_ms(std::max(0.0, timeout_ms) + ride_out_ms_);
   while (true) {
-    if (reading().vacuum_ok) return true;
-    if (std::chrono::steady_clock::now() >= deadline) return false;
-    std::this_thread::sleep_for(std::chrono::duration<double, std::milli>(poll_ms));
+    const cell::GripperReading now = reading();
+    if (now.vacuum_ok) return true;
+    // While the link is down the cup cannot be judged: the wait is pushed back by the outage.
+    if (!now.connected) deadline = std::min(latest, deadline + poll);
+    if (Clock::now() >= deadline) return false;
+    std::this_thread::sleep_for(poll);
   }
 }
 

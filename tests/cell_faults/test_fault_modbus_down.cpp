@@ -1,0 +1,36 @@
+// Issue 6 fault test: the Modbus server (the gripper's I/O coupler) goes down and comes back in
+// the middle of a run, once at a seal (the controller is waiting for vacuum ok) and once while a
+// part is carried (the coupler keeps its outputs: the part stays on the cup). The gripper driver
+// reconnects, the cell rides the outage out without a fault, and no pellet is lost or counted
+// wrongly: every pellet inserted, the daemon's counts equal the simulator's truth.
+#include <catch2/catch.hpp>
+
+#include "tests/cell_faults/fault_checks.h"
+
+using namespace pelletcell::faults_test;
+
+TEST_CASE("Modbus server down and back mid-run: reconnect, the run goes on, no lost pellet", "[faults][modbus]") {
+  constexpr int kPellets = 4;
+  CellRun run({"modbus", kPellets, 3, {"on sealed 2 modbus_down 1500", "on picked 3 modbus_down 1500"}});
+  with_logs(run, [&] {
+    REQUIRE(run.call("start").contains("accepted"));
+    const Status end = run.wait_for(
+        [](const Status& s) {
+          const std::string state = s.value("state", "");
+          return state == "bin_empty" || state == "faulted" || state == "nothing_pickable" || state == "tubes_full";
+        },
+        240, "the end of the run");
+    INFO("end status: " << end.dump());
+    CHECK(end.at("state") == "bin_empty");
+    CHECK(end.at("counters").at("dropped") == 0);
+  });
+  const nlohmann::json truth = run.truth();
+  INFO(run.logs());
+  CHECK(truth.at("faults_applied") == 2);  // both outages happened
+  const std::string sim_log = run.sim_log();
+  CHECK(sim_log.find("modbus_down") != std::string::npos);
+  // Never faulted: the outages were ridden out.
+  CHECK(run.logged_events("fault").empty());
+  CHECK(run.logged_events("drop").empty());
+  finish_and_check_counts(run, kPellets);
+}
