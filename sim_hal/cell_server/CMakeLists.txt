@@ -4,7 +4,7 @@ add_library(sim_cell_server STATIC fault_script.cpp cell_stepper.cpp cell_server
 pelletcell_module(sim_cell_server)
 target_link_libraries(sim_cell_server PUBLIC sim_cell sim_robot hal_kuka_rsi sim_modbus sim_scanner sim_world core_config
   core_geometry core_common Threads::Threads
-  PRIVATE spdlog::spdlog nlohmann_json::nlohmann_json)
+  PRIVATE sim_camera spdlog::spdlog nlohmann_json::nlohmann_json)
 if(TARGET sim_scanner_stream)
   target_sources(sim_cell_server PRIVATE profile_publisher_stream.cpp)
   target_link_libraries(sim_cell_server PRIVATE sim_scanner_stream)

@@ -15,6 +15,8 @@
 #include "core/common/error.h"
 #include "core/geometry/kuka.h"
 #include "hal/kuka_rsi/rsi_driver.h"
+#include "sim_hal/camera/camera_renderer.h"
+#include "sim_hal/camera/camera_stream_server.h"
 #include "sim_hal/cell_server/cell_stepper.h"
 #include "sim_hal/modbus/modbus_server.h"
 #include "sim_hal/scanner/laser_scanner_model.h"
@@ -108,6 +110,9 @@ SimCellSettings settings_from(const CellConfig& config, Scene pile, std::uint64_
   s.modbus_port = config.gripper.port;
   s.scanner_address = config.scanner.address;
   s.scanner_port = config.scanner.port;
+  s.camera_enabled = config.camera.enabled;
+  s.camera_address = config.camera.address;
+  s.camera_port = config.camera.port;
   s.rsi_address = config.robot.rsi_listen_address;
   s.rsi_port = config.robot.rsi_port;
   return s;
@@ -126,6 +131,11 @@ struct SimCellServer::Impl {
     }
     publisher = settings.make_publisher ? settings.make_publisher(settings.scanner_address, settings.scanner_port)
                                         : make_stream_publisher(settings.scanner_address, settings.scanner_port);
+    if (settings.camera_enabled) {
+      camera_renderer = std::make_unique<CameraRenderer>(camera_model_from(settings.config.camera));
+      camera = std::make_unique<CameraStreamServer>(settings.camera_address, settings.camera_port,
+                                                    settings.config.camera.frame_rate_hz, [this] { return render_camera(); });
+    }
   }
 
   SimCellSettings settings;
@@ -136,6 +146,8 @@ struct SimCellServer::Impl {
   LaserScannerModel scanner;  // capture thread only (after start)
   Eigen::Isometry3d T_flange_sensor;
   std::unique_ptr<ProfilePublisher> publisher;
+  std::unique_ptr<CameraRenderer> camera_renderer;  // both null: the camera is not served
+  std::unique_ptr<CameraStreamServer> camera;
 
   std::atomic<bool> running{false};
   std::mutex wake_mutex;
@@ -154,6 +166,17 @@ struct SimCellServer::Impl {
   void supervisor_loop();
   void apply_device_fault(const FaultSpec& fault);
   void write_truth();
+  // The world as the capture thread sees it (same lock, same copy) plus the tool where the robot is.
+  camera::CameraFrame render_camera() {
+    CameraScene scene;
+    {
+      std::lock_guard lock(world_mutex);
+      scene.world = stepper.scan_world();
+    }
+    const Eigen::Isometry3d T_base_tcp = to_isometry(robot.tcp_pose()) * to_isometry(settings.config.gripper.T_flange_tcp);
+    scene.tool = tool_solids(T_base_tcp, settings.config.gripper.cup_diameter_mm);
+    return camera_renderer->render(scene);
+  }
   std::uint64_t next_first_ipoc(std::uint64_t last_first_ipoc, std::int64_t session_started_ns,
                                 std::int64_t session_ended_ns) const;
 };
@@ -386,7 +409,9 @@ void SimCellServer::start() {
   m.modbus.start();
   try {
     m.publisher->start();
+    if (m.camera) m.camera->start();
   } catch (...) {
+    m.publisher->stop();
     m.modbus.stop();
     throw;
   }
@@ -409,6 +434,10 @@ void SimCellServer::stop() {
   m.wake.notify_all();
   for (std::thread* t : {&m.supervisor_thread, &m.capture_thread, &m.world_thread})
     if (t->joinable()) t->join();
+  if (m.camera) {  // first: its renders read the robot and the world
+    m.camera->stop();
+    spdlog::info("camera: {} frames rendered, {} sent", m.camera->frames_rendered(), m.camera->frames_sent());
+  }
   m.robot.stop();
   m.modbus.stop();
   m.publisher->stop();
@@ -418,11 +447,13 @@ void SimCellServer::stop() {
 
 std::uint16_t SimCellServer::modbus_port() const { return impl_->modbus.port(); }
 std::uint16_t SimCellServer::scanner_port() const { return impl_->publisher->port(); }
+std::uint16_t SimCellServer::camera_port() const { return impl_->camera ? impl_->camera->port() : 0; }
 
 std::string SimCellServer::ready_line() const {
   const SimCellSettings& s = impl_->settings;
   return "READY rsi=" + s.rsi_address + ":" + std::to_string(s.rsi_port) + " modbus=" + s.modbus_address + ":" +
-         std::to_string(modbus_port()) + " scanner=" + s.scanner_address + ":" + std::to_string(scanner_port());
+         std::to_string(modbus_port()) + " scanner=" + s.scanner_address + ":" + std::to_string(scanner_port()) +
+         (impl_->camera ? " camera=" + s.camera_address + ":" + std::to_string(camera_port()) : "");
 }
 
 std::string SimCellServer::truth_json() const {

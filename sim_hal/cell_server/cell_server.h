@@ -27,6 +27,9 @@ struct SimCellSettings {
   std::uint16_t modbus_port = 1502;       // 0: ephemeral
   std::string scanner_address = "127.0.0.1";
   std::uint16_t scanner_port = 32001;     // 0: ephemeral
+  bool camera_enabled = false;            // serve the camera stream (sim_hal/camera, docs/camera.md)
+  std::string camera_address = "127.0.0.1";
+  std::uint16_t camera_port = 32002;      // 0: ephemeral
   std::string rsi_address = "127.0.0.1";  // where the robot sends (the daemon's RsiDriver)
   std::uint16_t rsi_port = 49152;
   std::vector<FaultSpec> faults;
@@ -39,7 +42,7 @@ struct SimCellSettings {
   std::function<std::unique_ptr<ProfilePublisher>(const std::string&, std::uint16_t)> make_publisher;
 };
 
-// Addresses and ports from the cell file (gripper.*, scanner.*, robot.*).
+// Addresses and ports from the cell file (gripper.*, scanner.*, robot.*, camera.* when enabled).
 SimCellSettings settings_from(const CellConfig& config, Scene pile, std::uint64_t seed);
 
 struct SimCellStats {
@@ -74,7 +77,8 @@ class SimCellServer {
 
   std::uint16_t modbus_port() const;
   std::uint16_t scanner_port() const;
-  // "READY rsi=ADDR:PORT modbus=ADDR:PORT scanner=ADDR:PORT"
+  std::uint16_t camera_port() const;  // 0 when the camera is not served
+  // "READY rsi=ADDR:PORT modbus=ADDR:PORT scanner=ADDR:PORT" [+ " camera=ADDR:PORT" when served]
   std::string ready_line() const;
 
   std::string truth_json() const;

@@ -84,6 +84,11 @@ int run(const SimArgs& args) {
     settings.scanner_address = args.scanner_listen->address;
     settings.scanner_port = args.scanner_listen->port;
   }
+  if (args.camera_listen) {
+    settings.camera_enabled = true;
+    settings.camera_address = args.camera_listen->address;
+    settings.camera_port = args.camera_listen->port;
+  }
   settings.truth_path = args.truth_path;
   settings.rsi_restart_ms = args.rsi_restart_ms;
 

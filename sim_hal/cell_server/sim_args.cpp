@@ -36,6 +36,7 @@ const char* sim_usage() {
   return "usage: pelletcell-sim --config cell.yaml [--pellets N --seed S | --scene scene.json]\n"
          "                      [--modbus-listen ADDR:PORT] [--faults FILE] [--fault \"SPEC\"]...\n"
          "                      [--truth FILE] [--rsi-restart-ms MS] [--scanner-listen ADDR:PORT]\n"
+         "                      [--camera-listen ADDR:PORT]\n"
          "  runs the simulated cell until SIGTERM/SIGINT; prints READY rsi=.. modbus=.. scanner=.. on stdout\n"
          "  fault SPEC: 'at SECONDS FAULT [ARG]' or 'on EVENT N FAULT [ARG]' (docs/sim-cell.md)\n";
 }
@@ -77,6 +78,8 @@ SimArgs parse_sim_args(const std::vector<std::string>& args) {
       out.modbus_listen = parse_endpoint(value(), flag);
     } else if (flag == "--scanner-listen") {
       out.scanner_listen = parse_endpoint(value(), flag);
+    } else if (flag == "--camera-listen") {
+      out.camera_listen = parse_endpoint(value(), flag);
     } else if (flag == "--faults") {
       out.faults_path = value();
     } else if (flag == "--fault") {

@@ -3,6 +3,7 @@
 //   pelletcell-sim --config cell.yaml [--pellets N --seed S | --scene scene.json]
 //                  [--modbus-listen ADDR:PORT] [--faults FILE] [--fault "SPEC"]...
 //                  [--truth FILE] [--rsi-restart-ms MS] [--scanner-listen ADDR:PORT]
+//                  [--camera-listen ADDR:PORT]
 #include <cstdint>
 #include <optional>
 #include <stdexcept>
@@ -29,6 +30,7 @@ struct SimArgs {
   std::string scene_path;
   std::optional<Endpoint> modbus_listen;
   std::optional<Endpoint> scanner_listen;  // addition: overrides scanner.address/port (0: ephemeral)
+  std::optional<Endpoint> camera_listen;   // addition: serves the camera there (even if camera.enabled is false)
   std::string faults_path;
   std::vector<std::string> inline_faults;  // --fault, in order
   std::string truth_path;
