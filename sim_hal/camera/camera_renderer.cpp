@@ -178,13 +178,17 @@ PixelHit CameraRenderer::trace(const CameraScene& scene, double u, double v) con
   return first_hit(scene.world.bin, all, o, model_.T_base_camera.linear() * pixel_ray_camera(model_, u, v));
 }
 
-camera::CameraFrame CameraRenderer::render(const CameraScene& scene) const {
+camera::CameraFrame CameraRenderer::render(const CameraScene& scene) const { return render(scene, true); }
+
+camera::CameraFrame CameraRenderer::render_reference(const CameraScene& scene) const { return render(scene, false); }
+
+camera::CameraFrame CameraRenderer::render(const CameraScene& scene, bool cull) const {
   const std::vector<Solid> solids = solids_of(scene);
   const int tiles_u = (model_.width_px + kTile - 1) / kTile;
   const int tiles_v = (model_.height_px + kTile - 1) / kTile;
   std::vector<std::vector<const Solid*>> tiles(static_cast<std::size_t>(tiles_u) * static_cast<std::size_t>(tiles_v));
   for (const Solid& solid : solids) {
-    const PixelBox box = project_bounds(model_, *solid.cylinder);
+    const PixelBox box = cull ? project_bounds(model_, *solid.cylinder) : PixelBox{0, 0, model_.width_px - 1, model_.height_px - 1};
     if (box.u1 < 0 || box.v1 < 0 || box.u0 >= model_.width_px || box.v0 >= model_.height_px) continue;
     for (int tv = std::max(0, box.v0) / kTile; tv <= std::min(model_.height_px - 1, box.v1) / kTile; ++tv) {
       for (int tu = std::max(0, box.u0) / kTile; tu <= std::min(model_.width_px - 1, box.u1) / kTile; ++tu) {

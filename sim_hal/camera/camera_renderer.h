@@ -70,11 +70,15 @@ class CameraRenderer {
   // The whole picture (counter, capture time left 0 for the caller). GeometryError for a
   // degenerate pellet (as the laser model).
   camera::CameraFrame render(const CameraScene& scene) const;
+  // The same picture with every pixel tested against every solid (tests, the bench's baseline).
+  camera::CameraFrame render_reference(const CameraScene& scene) const;
   // One pixel's first hit, without any culling: the reference the tests hold render() against.
   PixelHit trace(const CameraScene& scene, double u, double v) const;
   std::uint8_t grey(const PixelHit& hit) const;
 
  private:
+  camera::CameraFrame render(const CameraScene& scene, bool cull) const;
+
   CameraModel model_;
   CameraShading shading_;
 };

@@ -130,6 +130,7 @@ TEST_CASE("the same world gives the same bytes; the culled render equals the ful
   const camera::CameraFrame first = renderer.render(scene);
   const camera::CameraFrame again = renderer.render(scene_with(pile));
   CHECK(renderer.render(scene).pixels == first.pixels);
+  CHECK(renderer.render_reference(scene).pixels == first.pixels);  // culling loses nothing
   CHECK(again.pixels != first.pixels);  // the tool is in the first picture
 
   int compared = 0, pellet_pixels = 0;
