@@ -2,10 +2,13 @@
 // refused by name, and a randomized mutation loop (the fuzz target's rule as a unit test).
 #include <catch2/catch.hpp>
 
+#include <fstream>
+#include <iterator>
 #include <random>
 
 #include "core/common/error.h"
 #include "hal/camera/camera_stream.h"
+#include "hal/camera/image_files.h"
 
 using namespace pelletcell;
 using namespace pelletcell::camera;
@@ -151,4 +154,22 @@ TEST_CASE("client command lines", "[camera][wire]") {
   CHECK_FALSE(parse_camera_command("grab"));
   CHECK_FALSE(parse_camera_command("GRAB "));
   CHECK_FALSE(parse_camera_command(""));
+}
+
+TEST_CASE("the committed fuzz seeds parse (frame and PGM)", "[camera][wire][fuzz]") {
+  const std::string corpus = std::string(PELLETCELL_SOURCE_DIR) + "/hal/camera/fuzz/corpus/";
+  const auto seed = [&](const std::string& name) {
+    std::ifstream in(corpus + name, std::ios::binary);
+    REQUIRE(in.is_open());
+    std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    REQUIRE(!bytes.empty());
+    return std::vector<std::uint8_t>(bytes.begin() + 1, bytes.end());  // the first byte picks the parser
+  };
+  const std::vector<std::uint8_t> frame = seed("frame_4x3");
+  const FrameHeader header = parse_frame_header(frame);
+  CHECK(header.width == 4);
+  CHECK(header.height == 3);
+  CHECK(decode_frame(header, std::span(frame).subspan(kFrameHeaderBytes)).pixels.size() == 12);
+  CHECK(parse_pgm(seed("pgm_3x2")).width == 3);
+  CHECK(parse_pgm(seed("pgm_maxval15")).pixels.back() == 255);
 }
