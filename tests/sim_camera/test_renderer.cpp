@@ -102,6 +102,12 @@ TEST_CASE("a standing pellet's top is pellet-bright at its projected centre, the
   CHECK(frame.at(fu, fv) == lambert(shading.floor_albedo, cos_to_vertical(fu, fv)));
   CHECK(renderer.trace(scene, fu, fv).surface == CameraSurface::floor);
   CHECK(frame.at(fu, fv) < frame.at(u, v) / 2);  // the contrast the picture is for
+
+  // Far off the axis the Lambert factor is well below 1 (0.865 in the corner of sim-cell.yaml's image).
+  CHECK(cos_to_vertical(5, 5) < 0.9);
+  CHECK(renderer.trace(scene, 5, 5).surface == CameraSurface::floor);
+  CHECK(frame.at(5, 5) == lambert(shading.floor_albedo, cos_to_vertical(5, 5)));
+  CHECK(frame.at(5, 5) < lambert(shading.floor_albedo, 1.0) - 5);
 }
 
 TEST_CASE("a pellet moved 5 mm along x moves its image by fx * 5 / depth pixels", "[sim_camera]") {
