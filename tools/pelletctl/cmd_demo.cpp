@@ -1,4 +1,4 @@
-// pelletctl demo [--config cell.yaml] [--pellets N] [--seed S] [--out DIR] [--timeout S] [--json] [--quiet]
+// pelletctl demo [--config cell.yaml] [--pellets N] [--seed S] [--out DIR] [--timeout S] [--faults FILE] [--json] [--quiet]
 // The main job: empties a simulated bin through the real processes (pelletcell-sim and
 // pelletcelld over real sockets) and prints the report (docs/demo.md). Progress goes to stderr,
 // the report to stdout (JSON with --json). Exit 0 only when every pellet was inserted and the
@@ -27,12 +27,14 @@ DemoOptions options_from(const Args& args) {
   if (options.out_dir.empty()) throw UsageError("--out: expected a directory");
   options.timeout_s = args.get_positive("--timeout", 0.0 + 120.0 + 20.0 * options.pellets, "number of seconds");
   options.quiet = args.has("--quiet");
+  options.faults_path = args.get("--faults").value_or("");
+  if (args.get("--faults") && options.faults_path.empty()) throw UsageError("--faults: expected a fault script file");
   if (!args.positional().empty()) throw UsageError("unexpected argument '" + args.positional().front() + "'");
   return options;
 }
 
 int run(std::span<const std::string> raw) {
-  const Args args(raw, {"--config", "--pellets", "--seed", "--out", "--timeout"}, {"--json", "--quiet"});
+  const Args args(raw, {"--config", "--pellets", "--seed", "--out", "--timeout", "--faults"}, {"--json", "--quiet"});
   const DemoOptions options = options_from(args);
   const DemoOutcome outcome = run_demo(options);
   if (!outcome.report_json.empty()) {

@@ -16,6 +16,7 @@
 #include "core/config/config_loader.h"
 #include "daemon/artifacts/report.h"
 #include "daemon/operator/operator_client.h"
+#include "sim_hal/cell_server/fault_script.h"
 #include "tools/pelletctl/args.h"
 #include "tools/pelletctl/demo_config.h"
 #include "tools/pelletctl/demo_process.h"
@@ -143,11 +144,13 @@ class DemoRun {
         log(last_failure);
         continue;
       }
-      sim_ = std::make_unique<ChildProcess>(
-          "pelletcell-sim",
-          std::vector<std::string>{sim_program, "--config", run_.config, "--pellets", std::to_string(options_.pellets),
-                                   "--seed", std::to_string(options_.seed), "--truth", run_.truth},
-          run_.sim_log, true);
+      std::vector<std::string> sim_argv{sim_program, "--config", run_.config, "--pellets", std::to_string(options_.pellets),
+                                        "--seed", std::to_string(options_.seed), "--truth", run_.truth};
+      if (!options_.faults_path.empty()) {
+        sim_argv.push_back("--faults");
+        sim_argv.push_back(fs::absolute(options_.faults_path).string());
+      }
+      sim_ = std::make_unique<ChildProcess>("pelletcell-sim", sim_argv, run_.sim_log, true);
       const auto ready = sim_->wait_for_line("READY", kSimReadyTimeoutS);
       if (ready) {
         log("pelletcell-sim: " + *ready);
@@ -343,6 +346,10 @@ DemoOutcome run_demo(const DemoOptions& options) {
                      std::to_string(layout.socket.size()) + " of at most 107 characters)");
   }
   load_cell_config(options.config_path);  // a bad config (exit 3) leaves an earlier run's files alone
+  if (!options.faults_path.empty()) {
+    // A bad script is the user's input (exit 3 naming file and line), not a simulator that did not start.
+    sim::parse_fault_script(read_file(options.faults_path), options.faults_path);
+  }
   clear_previous_run(layout);
   const InterruptGuard guard;
   return DemoRun(options, layout).execute();

@@ -17,6 +17,7 @@ struct DemoOptions {
   double timeout_s = 0;          // 0: 120 s + 20 s per pellet
   double stall_s = 60;           // no state or count change for this long in a waiting state: give up
   bool quiet = false;            // no progress lines on stderr
+  std::string faults_path;       // pelletcell-sim --faults FILE ("" = none): a scripted fault run
 };
 
 struct DemoOutcome {
