@@ -85,6 +85,7 @@ struct RsiDriver::Impl {
   bool drain_and_answer();
   bool receive(int slot, std::size_t& size, std::int64_t& t_rx, std::int64_t& wakeup_ns);
   void answer(const RobTelegram& telegram, std::int64_t t_rx, std::int64_t wakeup_ns, const sockaddr_in& source);
+  void record_superseded(const RobTelegram& telegram, std::int64_t t_rx);
   bool robot_holds(const RobTelegram& telegram, bool new_session) const;
   void record_interval(std::int64_t interval, std::int64_t cycle_ns);
   void check_link(std::int64_t now, std::int64_t link_lost_ns);

@@ -185,6 +185,7 @@ bool RsiDriver::Impl::drain_and_answer() {
         continue;
       }
       stale_skipped.add();
+      record_superseded(telegrams[static_cast<std::size_t>(newest)], receive_times[static_cast<std::size_t>(newest)]);
     }
     receive_times[static_cast<std::size_t>(slot)] = t_rx;
     receive_wakeups[static_cast<std::size_t>(slot)] = wakeup_ns;
@@ -195,6 +196,14 @@ bool RsiDriver::Impl::drain_and_answer() {
   const auto k = static_cast<std::size_t>(newest);
   answer(telegrams[k], receive_times[k], receive_wakeups[k], sources[k]);
   return true;
+}
+
+// A telegram superseded by a newer one in the socket goes unanswered, but its RIst and receipt
+// stamp are as true as any: scan assembly interpolates over them (dropping them left a gap as
+// long as the stall that queued them). Older than the last answered: a duplicate or reordered.
+void RsiDriver::Impl::record_superseded(const RobTelegram& telegram, std::int64_t t_rx) {
+  if (!telegram.has_actual_pose || (have_last && telegram.ipoc <= last_ipoc_local)) return;
+  poses->push(t_rx, telegram.actual_pose);
 }
 
 void RsiDriver::Impl::answer(const RobTelegram& telegram, std::int64_t t_rx, std::int64_t wakeup_ns,

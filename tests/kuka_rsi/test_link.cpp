@@ -256,11 +256,14 @@ TEST_CASE("the pose history gives a time window for interpolation, oldest first"
   REQUIRE(history.latest(newest));
   const std::int64_t t1 = newest.t_ns - 40'000'000, t0 = t1 - 100'000'000;
   const auto window = history.window(t0, t1);
-  REQUIRE(window.size() >= 10);  // one sample per answered telegram
+  REQUIRE(window.size() >= 10);  // one sample per telegram received
   CHECK(window.front().t_ns <= t0);
   CHECK(window.back().t_ns >= t1);
   for (std::size_t i = 1; i < window.size(); ++i) CHECK(window[i].t_ns > window[i - 1].t_ns);
-  const auto pose = pose_at(window, (t0 + t1) / 2, 100'000'000);
+  // The gap allowed is wider than the ~100 ms for which this VM stops the simulated controller's
+  // vCPU under load (no telegrams sent then); the driver's own stalls leave no gap (superseded
+  // telegrams are kept with their kernel receipt times).
+  const auto pose = pose_at(window, (t0 + t1) / 2, 250'000'000);
   REQUIRE(pose);
   CHECK(pose->translation().z() == Approx(500.0).margin(1e-6));  // the sim's start pose
 }

@@ -1,7 +1,9 @@
-// The hold rule in the driver (RsiDriverSettings::hold_while_late) against a scripted robot: a
-// plain UDP socket that sends one Rob telegram with a chosen IPOC and Delay at a time and reads
-// the Sen reply, so every case is exact and nothing depends on timing. The handler advances its
-// "trajectory" by 1 mm per on_cycle() call; what the robot receives shows when it was advanced.
+// The driver against a scripted robot: a plain UDP socket that sends one Rob telegram with a
+// chosen IPOC, Delay and RIst at a time and reads the Sen reply, so every case is exact and
+// nothing depends on timing. Covered: the hold rule (RsiDriverSettings::hold_while_late; the
+// stepping handler advances its "trajectory" by 1 mm per on_cycle() call, and what the robot
+// receives shows when it was advanced), and telegrams superseded in the socket kept in the pose
+// history.
 #include <arpa/inet.h>
 #include <poll.h>
 #include <sys/socket.h>
@@ -31,11 +33,16 @@ class ScriptedRobot {
 
   // Sends telegram `ipoc` reporting `delay`, returns the driver's reply (nullopt: none in 2 s).
   std::optional<SenTelegram> exchange(std::uint64_t ipoc, std::int64_t delay) {
+    send(ipoc, delay);
+    return receive();
+  }
+  // RIst X = actual_x_mm, the rest the sim's start pose.
+  void send(std::uint64_t ipoc, std::int64_t delay, double actual_x_mm = 500) {
     RobTelegram telegram;
     telegram.has_ipoc = true;
     telegram.ipoc = ipoc;
     telegram.has_actual_pose = true;
-    telegram.actual_pose = {500, 0, 500, 0, 0, 180};
+    telegram.actual_pose = {actual_x_mm, 0, 500, 0, 0, 180};
     telegram.has_delay = true;
     telegram.delay = delay;
     std::array<char, 2048> out{};
@@ -43,6 +50,8 @@ class ScriptedRobot {
     REQUIRE(size > 0);
     REQUIRE(sendto(fd_, out.data(), size, 0, reinterpret_cast<const sockaddr*>(&driver_), sizeof(driver_)) ==
             static_cast<ssize_t>(size));
+  }
+  std::optional<SenTelegram> receive() {
     pollfd pfd{fd_, POLLIN, 0};
     if (poll(&pfd, 1, 2000) != 1) return std::nullopt;
     std::array<char, 4096> in{};
@@ -182,4 +191,56 @@ TEST_CASE("the driver settings follow the correction mode of the cell config") {
   CHECK(settings_from(robot).hold_while_late);
   robot.absolute_corrections = false;
   CHECK_FALSE(settings_from(robot).hold_while_late);
+}
+
+namespace {
+// Keeps the RSI thread inside on_cycle() for telegram `block_ipoc` until released, as a stall
+// would, so that the telegrams sent meanwhile queue up in the socket.
+class BlockingHandler : public RsiCycleHandler {
+ public:
+  explicit BlockingHandler(std::uint64_t block_ipoc) : block_ipoc_(block_ipoc) {}
+  void on_cycle(const RsiCycle& cycle, RsiCommand&) noexcept override {
+    if (cycle.telegram.ipoc != block_ipoc_) return;
+    entered = true;
+    const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(5);
+    while (!released && std::chrono::steady_clock::now() < give_up) std::this_thread::yield();
+  }
+  std::atomic<bool> entered{false}, released{false};
+
+ private:
+  std::uint64_t block_ipoc_;
+};
+}  // namespace
+
+TEST_CASE("telegrams superseded in the socket after a stall still go into the pose history") {
+  BlockingHandler handler(3004);
+  RsiDriver driver;
+  auto settings = driver_settings();
+  settings.realtime = false;
+  settings.link_lost_cycles = 1000;
+  driver.configure(settings);
+  driver.activate(&handler);
+  ScriptedRobot robot(driver.bound_port());
+  REQUIRE(robot.exchange(3000, 0));
+  robot.send(3004, 0, 504);
+  REQUIRE(wait_until([&] { return handler.entered.load(); }));
+  for (int k = 2; k <= 4; ++k) robot.send(3000 + 4 * k, 0, 500 + 4 * k);  // queued behind the stall
+  handler.released = true;
+  const auto first = robot.receive();
+  const auto second = robot.receive();
+  REQUIRE(first);
+  REQUIRE(second);
+  CHECK(first->ipoc == 3004);
+  CHECK(second->ipoc == 3016);  // only the newest of the queue is answered
+  CHECK(driver.status().counters.stale_skipped == 2);
+
+  StampedPose newest;
+  REQUIRE(wait_until([&] { return driver.pose_history().latest(newest) && newest.T.translation().x() > 515; }));
+  const auto window = driver.pose_history().window(0, newest.t_ns);
+  REQUIRE(window.size() == 5);  // every telegram, the two superseded ones included, in order
+  for (std::size_t i = 0; i < window.size(); ++i) {
+    CHECK(window[i].T.translation().x() == Approx(500.0 + 4.0 * static_cast<double>(i)));
+    if (i > 0) CHECK(window[i].t_ns > window[i - 1].t_ns);
+  }
+  driver.deactivate();
 }
