@@ -5,6 +5,3 @@ pelletcell_module(sim_camera)
 target_link_libraries(sim_camera PUBLIC hal_camera sim_scanner core_config core_geometry core_common Eigen3::Eigen
   PRIVATE hal_llt_scanner Threads::Threads)
 
-add_executable(camera_render_bench render_bench.cpp)
-pelletcell_module(camera_render_bench)
-target_link_libraries(camera_render_bench PRIVATE sim_camera hal_camera core_config)

@@ -1,7 +1,7 @@
 // How long the simulated camera takes per frame: the culled render against the reference render
 // (every pixel against every solid) on the same scenes, and a GRAB over loopback (render, encode,
 // send, receive, decode). Prints a table; not a test.
-//   build-x/sim_hal/camera/camera_render_bench [repeats]
+//   ./build/bench/camera_render/bench_camera_render [repeats]
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
