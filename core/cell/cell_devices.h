@@ -5,8 +5,10 @@
 // time. The controller never reads a clock or sleeps on its own: it asks this interface.
 #include <Eigen/Geometry>
 #include <cstdint>
+#include <vector>
 
 #include "core/cloud/point_cloud.h"
+#include "core/detection/detector.h"
 #include "core/scan/scan_assembly.h"
 
 namespace pelletcell::cell {
@@ -19,6 +21,9 @@ struct GripperReading {
 struct ScanData {
   PointCloud cloud;  // base frame, mm
   ScanReport report;
+  // Where each sweep merged into the cloud looked from (detection tells shadow from free floor
+  // with them); empty: unknown.
+  std::vector<ScanView> views;
 };
 
 class CellDevices {

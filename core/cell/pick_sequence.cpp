@@ -115,7 +115,9 @@ PlannedScan CellController::Impl::scan_and_plan(int pass) {
   const ScanData data = devices.scan_bin(pass);
   set_state(CellState::detecting, std::to_string(data.cloud.size()) + " points");
   const std::int64_t t0 = devices.now_ns();
-  out.detections = detector->detect(data.cloud, detection_params);
+  DetectionParams params = detection_params;
+  params.views = data.views;  // tells a shadow from free floor beside ends and rims
+  out.detections = detector->detect(data.cloud, params);
   const std::vector<double> exposed = exposed_fractions(data.cloud, out.detections, pick_params);
   out.plan = plan_picks(out.detections, exposed, pick_params);
   refuse_unreachable_releases(out);

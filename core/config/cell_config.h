@@ -162,6 +162,9 @@ struct PickingPolicy {
   double retry_shift_mm = 1.5;           // each retry moves the pick point this far along the face
   int max_recovery_scans = 2;            // nothing pickable: rescans before asking the operator
   int max_picks_per_scan = 0;            // 0: the whole batch
+  // The sweeps that make one scan, merged into one cloud (core/motion/bin_sweep.h passes: 0 straight
+  // down, 1 and 2 tilted +-15 deg). Recovery scans use the passes not in this list.
+  std::vector<int> scan_passes{0};
 };
 
 // The daemon process (overridable on its command line; systemd sets the directories).

@@ -2,6 +2,7 @@
 // then runs the cross-field checks. yaml-cpp stays inside core/config.
 #include "core/config/config_loader.h"
 
+#include <algorithm>
 #include <cerrno>
 #include <cstdlib>
 #include <cstring>
@@ -245,11 +246,33 @@ ClassificationSpec read_classification(MapReader& root) {
   return out;
 }
 
-PickingPolicy read_picking(MapReader& root) {
+// A list of distinct sweep passes, 1 to kMaxScanPasses of them, each in [0, kMaxPass].
+std::vector<int> read_scan_passes(MapReader& section, const SourceMap& source) {
+  constexpr std::size_t kMaxScanPasses = 4;
+  constexpr long long kMaxPass = 2;
+  const std::string where = section.child_path("scan_passes");
+  const std::vector<std::string> items = section.text_list("scan_passes", kMaxScanPasses);
+  if (items.empty()) source.fail_at(where, "at least one pass is needed (0 straight down, 1 and 2 tilted)");
+  std::vector<int> passes;
+  for (std::size_t i = 0; i < items.size(); ++i) {
+    const std::optional<long long> pass = config_detail::parse_integer(items[i]);
+    if (!pass || *pass < 0 || *pass > kMaxPass) {
+      source.fail_at(where, "item " + std::to_string(i) + " '" + config_detail::printable(items[i]) +
+                                "' is not a pass 0.." + std::to_string(kMaxPass));
+    }
+    if (std::find(passes.begin(), passes.end(), static_cast<int>(*pass)) != passes.end()) {
+      source.fail_at(where, "pass " + items[i] + " is listed twice");
+    }
+    passes.push_back(static_cast<int>(*pass));
+  }
+  return passes;
+}
+
+PickingPolicy read_picking(MapReader& root, const SourceMap& source) {
   MapReader section = root.map(
       "picking", {"scan_speed_mm_s", "approach_distance", "approach_speed_mm_s", "transfer_height",
                   "tube_release_height", "vacuum_timeout_ms", "max_attempts", "retry_shift",
-                  "max_recovery_scans", "max_picks_per_scan"});
+                  "max_recovery_scans", "max_picks_per_scan", "scan_passes"});
   PickingPolicy out;
   out.scan_speed_mm_s = section.number("scan_speed_mm_s", positive_up_to(10000));
   out.approach_distance_mm = section.number("approach_distance", positive_up_to(1000));
@@ -261,6 +284,7 @@ PickingPolicy read_picking(MapReader& root) {
   out.retry_shift_mm = section.number("retry_shift", closed(0, 100));
   out.max_recovery_scans = section.integer("max_recovery_scans", 0, 100);
   out.max_picks_per_scan = section.integer("max_picks_per_scan", 0, 100000);
+  out.scan_passes = read_scan_passes(section, source);
   return out;
 }
 
@@ -292,7 +316,7 @@ CellConfig read_cell(const YAML::Node& document, SourceMap& source) {
   config.gripper = read_gripper(root);
   config.camera = read_camera(root);
   config.classification = read_classification(root);
-  config.picking = read_picking(root);
+  config.picking = read_picking(root, source);
   config.daemon = read_daemon(root);
   return config;
 }

@@ -7,6 +7,7 @@
 #include <thread>
 
 #include "core/common/error.h"
+#include "core/geometry/kuka.h"
 
 namespace pelletcell::devices {
 namespace {
@@ -70,7 +71,18 @@ RawScan BinScanner::record(int pass, bool reverse) {
 
 cell::ScanData BinScanner::assemble(const RawScan& raw) const {
   ScanResult result = assemble_scan(raw.profiles, raw.flange_poses, options_);
-  return cell::ScanData{std::move(result.cloud), std::move(result.report)};
+  cell::ScanData data{std::move(result.cloud), std::move(result.report), {}};
+  // ScanView models a laser plane perpendicular to the sweep; a tilted sensor's plane is not, and
+  // a wrong view would call a shadow free floor. Leaving it out only loses "could have seen" for
+  // this sweep's points (never invents it): its data still counts.
+  if (raw.sweep.tilt_deg == 0) data.views.push_back(view_of(raw.sweep));
+  return data;
+}
+
+ScanView BinScanner::view_of(const BinSweep& sweep) const {
+  const Eigen::Vector3d along = sweep.T_base_flange_to.translation() - sweep.T_base_flange_from.translation();
+  return scan_view_from_pose(sweep.T_base_flange_from * to_isometry(config_.scanner.T_flange_sensor),
+                             config_.scanner.detector_p_sensor_mm, along.normalized());
 }
 
 }  // namespace pelletcell::devices

@@ -39,7 +39,8 @@ class BinScanner {
   // Throws DeviceError (no profiles, scanner not acquiring, motion failures), LimitError,
   // MotionInterrupted; acquisition is stopped on every way out.
   RawScan record(int pass, bool reverse = false);
-  cell::ScanData assemble(const RawScan& raw) const;
+  cell::ScanData assemble(const RawScan& raw) const;  // with the sweep's view
+  ScanView view_of(const BinSweep& sweep) const;      // where that sweep looks from
   cell::ScanData scan(int pass) { return assemble(record(pass)); }
 
   AssemblyOptions assembly_options() const { return options_; }

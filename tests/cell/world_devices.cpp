@@ -8,6 +8,7 @@
 #include "core/common/error.h"
 #include "core/config/config_loader.h"
 #include "core/geometry/kuka.h"
+#include "core/motion/bin_sweep.h"
 #include "core/scan/scan_assembly.h"
 #include "sim_hal/scan/simulated_scan.h"
 #include "sim_hal/sweep/sweep.h"
@@ -18,7 +19,6 @@ namespace {
 
 constexpr std::int64_t kCycleNs = 4'000'000;
 constexpr double kBlowPulseMs = 100;
-constexpr double kRecoveryTiltDeg = 15;
 
 std::string pile_key(const sim::Scene& pile, int pass) {
   std::ostringstream key;
@@ -30,29 +30,27 @@ std::string pile_key(const sim::Scene& pile, int pass) {
   return key.str();
 }
 
+// The sweep of a pass exactly as daemon/devices plans it (core/motion/bin_sweep.h: straight down,
+// or tilted about the laser line so the walls shadow other strips), started one acceleration
+// ramp earlier so the sim's trapezoid reaches the constant part where the plan does.
+sim::SweepPlan sweep_for_pass(const CellConfig& config, int pass, double speed_mm_s) {
+  // The line does not depend on the speed; the run-up the daemon needs at the configured speed
+  // fits the workspace, a faster test sweep's need not (the fake has no workspace to respect).
+  const BinSweep sweep = plan_bin_sweep(config, pass, CartesianLimits::from(config.robot));
+  sim::SweepPlan plan = sim::sweep_over_bin(config, speed_mm_s, config.scanner.profile_rate_hz);
+  const Eigen::Vector3d along = sweep.T_base_flange_to.translation() - sweep.T_base_flange_from.translation();
+  const double ramp_mm = speed_mm_s * speed_mm_s / (2 * plan.accel_mm_s2);
+  plan.direction_base = along.normalized();
+  plan.T_base_flange_start = sweep.T_base_flange_from;
+  plan.T_base_flange_start.translation() -= ramp_mm * plan.direction_base;
+  plan.length_mm = along.norm() + 2 * ramp_mm;
+  return plan;
+}
+
 // The world records a picked pellet where the seal broke during the lift, up to the seal's
 // position tolerance (1 mm) off the cup; a real cup pulls the part against its lip. With 1 mm a
 // mantle-held pellet turned upright sits 1 mm off the tube axis and jams (0.3 mm fit), so the
 // fake seals within 0.25 mm: the cup must reach the face that closely, and the part is held there.
-// Recovery passes as daemon/devices does them (core/motion/bin_sweep.h): the sensor tilted by
-// +-15 deg about its laser line, so the walls shadow other strips; the sweep is lengthened by the
-// tilt's lean so the whole bin is still crossed.
-sim::SweepPlan sweep_for_pass(const CellConfig& config, int pass, double speed_mm_s) {
-  sim::SweepPlan plan = sim::sweep_over_bin(config, speed_mm_s, config.scanner.profile_rate_hz);
-  if (pass == 0) return plan;
-  const double tilt_deg = (pass % 2 == 1 ? 1.0 : -1.0) * kRecoveryTiltDeg;
-  const Eigen::Isometry3d T_flange_sensor = to_isometry(config.scanner.T_flange_sensor);
-  const Eigen::Isometry3d T_base_sensor = plan.T_base_flange_start * T_flange_sensor;
-  const Eigen::Isometry3d tilted =
-      T_base_sensor * Eigen::AngleAxisd(tilt_deg * std::numbers::pi / 180, Eigen::Vector3d::UnitX());
-  const double lean_mm = (T_base_sensor.translation().z() - config.bin.floor_z_mm) *
-                         std::tan(kRecoveryTiltDeg * std::numbers::pi / 180);
-  plan.T_base_flange_start = tilted * T_flange_sensor.inverse();
-  plan.T_base_flange_start.translation() -= lean_mm * plan.direction_base;
-  plan.length_mm += 2 * lean_mm;
-  return plan;
-}
-
 sim::CellWorldOptions world_options(const CellConfig& config) {
   sim::CellWorldOptions options = sim::cell_world_options(config);
   options.seal_position_tol_mm = 0.25;
@@ -139,7 +137,13 @@ ScanData WorldCellDevices::scan_bin(int pass) {
     AssemblyOptions options = assembly_options_from_config(config_);
     options.time_offset_ns = sim::calibrated_time_offset_ns(scan, options.clock);
     ScanResult result = assemble_scan(scan.profiles, scan.sweep.flange_poses, options);
-    cached = cache_->scans.emplace(key, ScanData{std::move(result.cloud), std::move(result.report)}).first;
+    ScanData data{std::move(result.cloud), std::move(result.report), {}};
+    // As daemon/devices: only an untilted sweep is a view the detector models exactly.
+    if (pass == 0) {
+      data.views.push_back(scan_view_from_pose(plan.T_base_flange_start * to_isometry(config_.scanner.T_flange_sensor),
+                                               config_.scanner.detector_p_sensor_mm, plan.direction_base));
+    }
+    cached = cache_->scans.emplace(key, std::move(data)).first;
   } else {
     ++cache_->hits;
   }

@@ -84,6 +84,7 @@ struct Picking {
   int attempts;
   double retry_shift;
   int recovery_scans, picks_per_scan;
+  std::vector<int> scan_passes;
 };
 struct Daemon {
   std::string state_dir, socket, group, log_level;
