@@ -52,9 +52,10 @@ struct CellController::Impl {
   void run_cycle();
   void home();
   void resolve_open_step();
-  PlannedScan scan_and_plan(int pass);
+  PlannedScan scan_and_plan(int pass);  // pass 0: the normal scan (picking.scan_passes); else that pass alone
+  PlannedScan scan_and_plan(const std::vector<int>& passes);  // the passes merged into one scan
   bool bin_looks_empty(const PlannedScan& scan) const;
-  void refuse_unreachable_releases(PlannedScan& scan) const;
+  std::string unreachable_release(const Detection& det, const PickCandidate& pick) const;  // "": reachable
   // The part on the cup after the lift, or nothing (every attempt failed, or it dropped).
   std::optional<HeldPart> pick(const PlannedScan& scan, int detection);
   enum class InsertOutcome { inserted, dropped, no_tube };

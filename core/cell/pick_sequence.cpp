@@ -7,6 +7,7 @@
 #include <map>
 
 #include "core/cell/controller_impl.h"
+#include "core/cell/scan_views.h"
 #include "core/common/error.h"
 #include "core/geometry/kuka.h"
 
@@ -19,7 +20,6 @@ constexpr int kEmptyBinMaxCells = 20;
 constexpr double kAboveFloorMm = 2.0;
 constexpr double kWallMarginMm = 2.0;
 constexpr int kCellMinPoints = 3;
-constexpr int kEmptyConfirmViews = 2;  // recovery views that must look empty as well
 
 constexpr double kReleaseWaitMs = 300;   // the part must leave the cup within this after release
 constexpr double kReleasePollMs = 20;
@@ -49,27 +49,38 @@ double distance_to_segment(const Eigen::Vector3d& p, const Eigen::Vector3d& a, c
 
 void CellController::Impl::run_cycle() {
   resolve_open_step();
+  // Since the last batch: the recovery views tried, the passes of the scans that saw nothing at
+  // all, and whether any scan saw something (then the bin is not empty, whatever a later view says).
+  std::vector<int> tried, empty_passes;
+  bool saw_something = false;
   int recovery = 0;
+  std::vector<int> passes = config.picking.scan_passes;
   while (true) {
     checkpoint();
     if (!tube_with_room()) {
       set_state(CellState::tubes_full, "every tube is full or marked: empty or clear one (mark it ok), then start");
       return;
     }
-    const PlannedScan scan = scan_and_plan(recovery);
+    const PlannedScan scan = scan_and_plan(passes);
     if (scan.plan.batch.empty()) {
-      // An empty-looking bin is confirmed from the recovery views too: the walls shadow a strip
-      // beside them in each view, and a pellet lying there is invisible to one of them.
+      // Empty only when the views that saw nothing cover the whole floor between them: each view
+      // leaves a strip beside a wall in its laser's or detector's shadow (scan_views.h).
       const bool looks_empty = scan.detections.empty() && bin_looks_empty(scan);
-      const int views_to_confirm = std::min(config.picking.max_recovery_scans, kEmptyConfirmViews);
-      if (looks_empty && recovery >= views_to_confirm) {
+      saw_something = saw_something || !looks_empty;
+      if (looks_empty) empty_passes.insert(empty_passes.end(), passes.begin(), passes.end());
+      if (!saw_something && floor_coverage(config, empty_passes).complete()) {
         set_state(CellState::bin_empty, "no detections and " + std::to_string(scan.points_above_floor) +
-                                            " occupied cells above the floor in " + std::to_string(recovery + 1) +
-                                            " views");
+                                            " occupied cells above the floor, the whole floor seen in " +
+                                            std::to_string(recovery + 1) + " scans");
         return;
       }
-      if (recovery < config.picking.max_recovery_scans) {
+      std::vector<int> next = next_recovery_passes(config.picking.scan_passes, tried);
+      // An empty-looking bin still needs its dark strips seen, from whatever view is left.
+      if (next.empty() && !saw_something) next = config.picking.scan_passes;
+      if (recovery < config.picking.max_recovery_scans && !next.empty()) {
         ++recovery;
+        tried.insert(tried.end(), next.begin(), next.end());
+        passes = next;
         continue;
       }
       set_state(CellState::nothing_pickable,
@@ -77,6 +88,10 @@ void CellController::Impl::run_cycle() {
                     std::to_string(recovery) + " recovery scans: scan or start retries, stop ends");
       return;
     }
+    tried.clear();
+    empty_passes.clear();
+    saw_something = false;
+    passes = config.picking.scan_passes;
     recovery = 0;
     const int limit = config.picking.max_picks_per_scan > 0
                           ? std::min<int>(config.picking.max_picks_per_scan, static_cast<int>(scan.plan.batch.size()))
@@ -108,19 +123,26 @@ void CellController::Impl::home() {
 }
 
 PlannedScan CellController::Impl::scan_and_plan(int pass) {
+  return scan_and_plan(pass == 0 ? config.picking.scan_passes : std::vector<int>{pass});
+}
+
+PlannedScan CellController::Impl::scan_and_plan(const std::vector<int>& passes) {
   PlannedScan out;
   out.index = inventory_scans();
-  set_state(CellState::scanning, pass == 0 ? "scan " + std::to_string(out.index)
-                                           : "recovery scan " + std::to_string(out.index) + ", pass " + std::to_string(pass));
-  const ScanData data = devices.scan_bin(pass);
+  const bool normal = passes == config.picking.scan_passes;
+  std::string which;
+  for (int p : passes) which += (which.empty() ? "" : "+") + std::to_string(p);
+  set_state(CellState::scanning, normal ? "scan " + std::to_string(out.index) + " (passes " + which + ")"
+                                        : "recovery scan " + std::to_string(out.index) + ", pass " + which);
+  const ScanData data = scan_passes(devices, passes);
   set_state(CellState::detecting, std::to_string(data.cloud.size()) + " points");
   const std::int64_t t0 = devices.now_ns();
   DetectionParams params = detection_params;
   params.views = data.views;  // tells a shadow from free floor beside ends and rims
   out.detections = detector->detect(data.cloud, params);
-  const std::vector<double> exposed = exposed_fractions(data.cloud, out.detections, pick_params);
-  out.plan = plan_picks(out.detections, exposed, pick_params);
-  refuse_unreachable_releases(out);
+  out.plan = plan_picks(data.cloud, out.detections, pick_params, [&](int d, const PickCandidate& pick) {
+    return unreachable_release(out.detections[static_cast<std::size_t>(d)], pick);
+  });
   const double compute_ms = ms_between(t0, devices.now_ns());
   out.points_above_floor = points_above_floor_cells(data.cloud, config.bin);
 
@@ -140,7 +162,7 @@ PlannedScan CellController::Impl::scan_and_plan(int pass) {
   for (std::size_t i = 0; i < out.plan.picks.size(); ++i) {
     if (!out.plan.picks[i].pickable) not_pickable[std::to_string(i)] = out.plan.picks[i].reason;
   }
-  emit("scan", {{"index", out.index}, {"pass", pass}, {"points", r.points}, {"detections", r.detections},
+  emit("scan", {{"index", out.index}, {"pass", passes.front()}, {"passes", passes}, {"points", r.points}, {"detections", r.detections},
                 {"pickable", pickable}, {"batch", out.plan.batch}, {"compute_ms", compute_ms},
                 {"not_pickable", not_pickable}});
   observer.on_scan(out.index, data, out.detections, out.plan);
@@ -150,32 +172,21 @@ PlannedScan CellController::Impl::scan_and_plan(int pass) {
 // A pellet the robot could pick but not put upright over every tube (no release pose with the
 // flange inside the workspace and within the correction limits of the RSI start, e.g. a mantle
 // pick needs a 90 deg turn) is not picked: holding it would end in a fault with a part on the
-// cup. It leaves the batch with the reason.
-void CellController::Impl::refuse_unreachable_releases(PlannedScan& scan) const {
+// cup. The planner's veto: it leaves the batch with this reason, and so does every pellet that
+// would have waited for it.
+std::string CellController::Impl::unreachable_release(const Detection& det, const PickCandidate& pick) const {
   const Reach reach = reach_from_config(config);
   const Eigen::Matrix3d R_start = (reach.T_base_flange_rsi_start * reach.T_flange_tcp).linear();
-  std::vector<int> batch;
-  for (int d : scan.plan.batch) {
-    const Detection& det = scan.detections[static_cast<std::size_t>(d)];
-    PickCandidate& pick = scan.plan.picks[static_cast<std::size_t>(d)];
-    const Eigen::Isometry3d T_pick = cup_for_pick(pick.pick_point_mm, pick.approach, det.pose.axis, R_start, R_start);
-    const HeldPart part = held_part(T_pick, det.pose.center_mm, det.pose.axis.normalized());
-    std::string why;
-    for (std::size_t tube = 0; tube < config.tubes.mouths_base_mm.size() && why.empty(); ++tube) {
-      if (!reachable_release_pose(part, T_pick.linear(), config.tubes.mouths_base_mm[tube], config.pellet.length_mm,
-                                  config.picking.tube_release_height_mm, config.picking.transfer_height_mm, reach)) {
-        why = "no reachable upright release over tube " + std::to_string(tube) +
-              " (workspace, robot.max_correction, robot.max_correction_angle)";
-      }
+  const Eigen::Isometry3d T_pick = cup_for_pick(pick.pick_point_mm, pick.approach, det.pose.axis, R_start, R_start);
+  const HeldPart part = held_part(T_pick, det.pose.center_mm, det.pose.axis.normalized());
+  for (std::size_t tube = 0; tube < config.tubes.mouths_base_mm.size(); ++tube) {
+    if (!reachable_release_pose(part, T_pick.linear(), config.tubes.mouths_base_mm[tube], config.pellet.length_mm,
+                                config.picking.tube_release_height_mm, config.picking.transfer_height_mm, reach)) {
+      return "no reachable upright release over tube " + std::to_string(tube) +
+             " (workspace, robot.max_correction, robot.max_correction_angle)";
     }
-    if (!why.empty()) {
-      pick.pickable = false;
-      pick.reason = why;
-      continue;
-    }
-    batch.push_back(d);
   }
-  scan.plan.batch = std::move(batch);
+  return {};
 }
 
 bool CellController::Impl::bin_looks_empty(const PlannedScan& scan) const {
