@@ -1,7 +1,8 @@
 // Proves the RSI thread's steady-state cycle allocates nothing: global operator new/delete are
 // replaced in this executable and count the allocations made on the RSI thread (recognised by
 // a thread-local flag that the cycle handler sets on its first call) while counting is on.
-// Faults are injected meanwhile so that the garbage / duplicate / reorder / late paths run too.
+// Faults are injected meanwhile so that the garbage / duplicate / reorder / late paths run too,
+// and the hold path (a lost telegram makes the robot report Delay, and the driver resends).
 #include <catch2/catch.hpp>
 
 #include <cstdlib>
@@ -63,6 +64,7 @@ TEST_CASE("the RSI cycle allocates nothing in steady state, faults included") {
   const auto status = driver.status();
   CHECK(status.counters.replies - replies_before >= 350);
   CHECK(status.counters.garbage >= 20);
+  CHECK(status.counters.held_cycles > before.counters.held_cycles);  // the hold path ran too
   CHECK(alloc_count::allocations.load() == 0);
   // With every page locked (mlockall, when permitted) the steady state does not fault either.
   if (status.memory_locked) CHECK(status.counters.page_faults == before.counters.page_faults);
