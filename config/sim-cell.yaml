@@ -139,7 +139,7 @@ picking:
   retry_shift: 1.5
   max_recovery_scans: 2         # nothing pickable: rescans before operator attention
   max_picks_per_scan: 0         # 0: the whole batch
-  scan_passes: [0]              # sweeps merged into one scan: 0 straight down, 1/2 tilted +-15 deg
+  scan_passes: [0, 2]           # sweeps merged into one scan: 0 straight down, 1/2 tilted +-15 deg
 
 # The daemon process; its command line overrides these (systemd gives the directories).
 daemon:

@@ -1,5 +1,6 @@
 // The whole cycle on a small simulated bin: scan, detect, pick, insert, rescan until empty.
 #include <catch2/catch.hpp>
+#include <algorithm>
 #include <cstdlib>
 #include <iostream>
 #include <numeric>
@@ -69,15 +70,24 @@ TEST_CASE("a pellet the planner never accepts ends in nothing_pickable, not bin_
   CHECK(left >= 1);
   CHECK(status.counters.inserted == 10 - left);
   CHECK(devices.inserted_in_tubes() == 10 - left);
-  // The last scans: the same pile seen from the recovery views, nothing pickable in any.
+  // The last scans: the normal scan, then each view it does not use (here the passes of 0..2 not in
+  // picking.scan_passes), the same pile with nothing pickable in any of them.
   const auto scans = recorder.of_kind("scan");
-  REQUIRE(scans.size() >= 3);
-  const int recovery = config.picking.max_recovery_scans;
-  for (std::size_t i = scans.size() - static_cast<std::size_t>(recovery) - 1; i < scans.size(); ++i) {
+  std::vector<int> recovery_views;
+  for (int pass = 0; pass <= 2; ++pass)
+    if (std::find(config.picking.scan_passes.begin(), config.picking.scan_passes.end(), pass) ==
+        config.picking.scan_passes.end())
+      recovery_views.push_back(pass);
+  const std::size_t tail = std::min<std::size_t>(recovery_views.size(), config.picking.max_recovery_scans) + 1;
+  REQUIRE(scans.size() >= tail);
+  CHECK(scans[scans.size() - tail]["passes"].get<std::vector<int>>() == config.picking.scan_passes);
+  for (std::size_t i = scans.size() - tail; i < scans.size(); ++i) {
     CHECK(scans[i]["batch"].empty());
     CHECK(scans[i]["detections"].get<int>() >= 1);
   }
-  CHECK(scans.back()["pass"] == recovery);
+  for (std::size_t k = 1; k < tail; ++k) {
+    CHECK(scans[scans.size() - tail + k]["passes"].get<std::vector<int>>() == std::vector<int>{recovery_views[k - 1]});
+  }
 }
 
 TEST_CASE("a pellet that cannot be turned upright within the RSI correction limit is not picked", "[cell][cycle]") {

@@ -5,12 +5,12 @@ using namespace pelletcell;
 using namespace pelletcell::test;
 
 namespace {
-const std::string kShipped = "scan_passes: [0]";
+const std::string kShipped = "scan_passes: [0, 2]";
 }
 
-TEST_CASE("scan_passes: the shipped cell scans straight down; a list of passes is read in order", "[config][picking]") {
+TEST_CASE("scan_passes: the shipped cell merges straight down and tilted -15; a list of passes is read in order", "[config][picking]") {
   const std::string base = sim_cell_text();
-  CHECK(parse_cell_config(base, "cell.yaml").picking.scan_passes == std::vector<int>{0});
+  CHECK(parse_cell_config(base, "cell.yaml").picking.scan_passes == std::vector<int>{0, 2});
   CHECK(parse_cell_config(replaced(base, kShipped, "scan_passes: [2, 0]"), "cell.yaml").picking.scan_passes ==
         std::vector<int>{2, 0});
   CHECK(parse_cell_config(replaced(base, kShipped, "scan_passes:\n    - 1\n    - 2"), "cell.yaml").picking.scan_passes ==
