@@ -37,6 +37,7 @@
 #include "daemon/operator/peer_policy.h"
 #include "daemon/state/file_journal_store.h"
 #ifdef PELLETCELL_REAL_DEVICES
+#include "daemon/devices/camera_link.h"
 #include "daemon/devices/real_cell_devices.h"
 #include "daemon/operator/devices_json.h"
 #endif
@@ -193,10 +194,28 @@ int serve(const Options& options, const CellConfig& config, const Notifier& noti
   Devices devices = make_devices(options, config);
   WatchedDevices watched(*devices.owned);
 
+#ifdef PELLETCELL_REAL_DEVICES
+  // Optional and on its own thread: a camera that is off or down is a state in `status`, not a
+  // fault; the controller never calls it.
+  devices::CameraLink camera_link;
+  camera_link.start(devices::camera_link_settings_from(config.camera));
+  devices.status_json = [inner = devices.status_json, &camera_link] {
+    return with_camera_json(inner(), camera_link.status());
+  };
+#endif
+
   std::unique_ptr<cell::CellObserver> artifacts;
   if (options.run_dir) {
 #ifdef PELLETCELL_RUN_ARTIFACTS
-    artifacts = std::make_unique<artifacts::RunArtifacts>(*options.run_dir, config.bin);
+    artifacts::RunArtifacts::CameraShot camera_shot;
+#ifdef PELLETCELL_REAL_DEVICES
+    if (config.camera.enabled) {
+      camera_shot = [&camera_link, timeout_ms = 2 * config.camera.timeout_ms](std::int64_t after_ns) {
+        return camera_link.grab_fresh(after_ns, timeout_ms);
+      };
+    }
+#endif
+    artifacts = std::make_unique<artifacts::RunArtifacts>(*options.run_dir, config.bin, std::move(camera_shot));
     spdlog::info("run artifacts in {}", *options.run_dir);
 #else
     spdlog::warn("--run-dir {}: this build has no daemon/artifacts; nothing is written there", *options.run_dir);

@@ -2,6 +2,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include <chrono>
 #include <filesystem>
 #include <nlohmann/json.hpp>
 
@@ -29,8 +30,12 @@ std::string created(const std::string& dir) {
 }
 }  // namespace
 
-RunArtifacts::RunArtifacts(const std::string& run_dir, const BinSpec& bin)
-    : run_dir_(created(run_dir)), bin_(bin), events_(run_dir + "/events.jsonl"), worker_([this] { work(); }) {}
+RunArtifacts::RunArtifacts(const std::string& run_dir, const BinSpec& bin, CameraShot camera)
+    : run_dir_(created(run_dir)),
+      bin_(bin),
+      camera_(std::move(camera)),
+      events_(run_dir + "/events.jsonl"),
+      worker_([this] { work(); }) {}
 
 RunArtifacts::~RunArtifacts() {
   {
@@ -51,9 +56,11 @@ void RunArtifacts::on_event(const cell::CellEvent& event) {
 
 void RunArtifacts::on_scan(int scan_index, const cell::ScanData& scan, const std::vector<Detection>& detections,
                            const PickPlan& plan) {
+  const std::int64_t now_ns =
+      std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch()).count();
   {
     const std::lock_guard lock(mutex_);
-    queue_.push_back({scan_index, scan.cloud, detections, plan});
+    queue_.push_back({scan_index, scan.cloud, detections, plan, now_ns});
   }
   changed_.notify_all();
 }
@@ -68,6 +75,27 @@ int RunArtifacts::scans_written() const {
   return written_;
 }
 
+int RunArtifacts::camera_pictures_written() const {
+  const std::lock_guard lock(mutex_);
+  return camera_written_;
+}
+
+void RunArtifacts::write_camera_picture_for(const ScanJob& job) {
+  try {
+    const auto frame = camera_(job.scan_done_ns);
+    if (!frame) {
+      spdlog::warn("run artifacts: scan {}: no camera picture (no frame from the camera in time)", job.index);
+      return;
+    }
+    const std::string path = write_camera_picture(run_dir_, job.index, *frame);
+    spdlog::debug("run artifacts: {}", path);
+    const std::lock_guard lock(mutex_);
+    ++camera_written_;
+  } catch (const std::exception& e) {
+    spdlog::warn("run artifacts: scan {}: camera picture: {}", job.index, e.what());
+  }
+}
+
 void RunArtifacts::work() {
   std::unique_lock lock(mutex_);
   for (;;) {
@@ -77,6 +105,7 @@ void RunArtifacts::work() {
     queue_.pop_front();
     busy_ = true;
     lock.unlock();
+    if (camera_) write_camera_picture_for(job);
     bool ok = false;
     try {
       const auto files = write_scan_files(run_dir_, job.index, job.cloud, job.detections, job.plan, bin_);

@@ -7,6 +7,7 @@
 #include "core/cloud/cloud_io.h"
 #include "core/common/error.h"
 #include "daemon/artifacts/scan_image.h"
+#include "hal/camera/image_files.h"
 
 namespace pelletcell::artifacts {
 
@@ -29,6 +30,14 @@ ScanFiles write_scan_files(const std::string& run_dir, int scan_index, const Poi
   out.write(reinterpret_cast<const char*>(png.data()), static_cast<std::streamsize>(png.size()));
   if (!out.flush()) throw FileFormatError(files.png_path + ": cannot write");
   return files;
+}
+
+std::string write_camera_picture(const std::string& run_dir, int scan_index, const camera::CameraFrame& frame) {
+  char name[32];
+  std::snprintf(name, sizeof name, "camera_%03d.png", scan_index);
+  const std::string path = run_dir + "/" + name;
+  camera::write_image_file(path, frame);
+  return path;
 }
 
 EventLog::EventLog(const std::string& path) : path_(path), file_(std::fopen(path.c_str(), "a"), &std::fclose) {

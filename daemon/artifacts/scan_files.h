@@ -1,6 +1,6 @@
 #pragma once
 // The files of one run directory: per scan `scan_NNN.ply` (the assembled cloud, base frame, mm)
-// and `scan_NNN.png` (scan_image.h), and `events.jsonl` (one JSON object a line, flushed each
+// and `scan_NNN.png` (scan_image.h), `camera_NNN.png` (the camera's picture after the scan), and `events.jsonl` (one JSON object a line, flushed each
 // line so that a crash loses nothing already reported).
 #include <cstdio>
 #include <memory>
@@ -13,6 +13,7 @@
 #include "core/config/cell_config.h"
 #include "core/detection/detector.h"
 #include "core/picking/pick_planner.h"
+#include "hal/camera/camera_frame.h"
 
 namespace pelletcell::artifacts {
 
@@ -27,6 +28,10 @@ struct ScanFiles {
 // file cannot be written.
 ScanFiles write_scan_files(const std::string& run_dir, int scan_index, const PointCloud& cloud,
                            const std::vector<Detection>& detections, const PickPlan& plan, const BinSpec& bin);
+
+// run_dir/camera_NNN.png: the frame as an 8-bit grey PNG, pixel for pixel. Returns the path;
+// FileFormatError when it cannot be written.
+std::string write_camera_picture(const std::string& run_dir, int scan_index, const camera::CameraFrame& frame);
 
 // Appends lines to a file; thread-safe; each line is flushed before append returns.
 class EventLog {

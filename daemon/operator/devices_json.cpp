@@ -9,6 +9,19 @@ nlohmann::json frame_json(const KukaFrame& f) {
   return {{"x", f.x_mm}, {"y", f.y_mm}, {"z", f.z_mm}, {"a", f.a_deg}, {"b", f.b_deg}, {"c", f.c_deg}};
 }
 
+nlohmann::json camera_json(const devices::CameraLinkStatus& s) {
+  nlohmann::json j{{"state", devices::to_string(s.state)},
+                   {"device", s.device},
+                   {"frames", s.frames},
+                   {"failures", s.failures},
+                   {"last_error", s.last_error},
+                   {"width", s.width},
+                   {"height", s.height},
+                   {"counter", s.counter}};
+  j["latest_age_ms"] = s.latest_age_ms ? nlohmann::json(*s.latest_age_ms) : nlohmann::json(nullptr);
+  return j;
+}
+
 }  // namespace
 
 std::string devices_status_json(const devices::DevicesStatus& s) {
@@ -33,6 +46,15 @@ std::string devices_status_json(const devices::DevicesStatus& s) {
                    {"last_error", s.scanner.last_error}}},
       {"scans", s.scans}};
   if (s.tcp_pose) j["tcp_pose"] = frame_json(*s.tcp_pose);
+  return j.dump();
+}
+
+std::string camera_status_json(const devices::CameraLinkStatus& status) { return camera_json(status).dump(); }
+
+std::string with_camera_json(const std::string& devices_json, const devices::CameraLinkStatus& camera) {
+  nlohmann::json j = nlohmann::json::parse(devices_json, nullptr, false);
+  if (!j.is_object()) j = nlohmann::json{{"devices", devices_json}};
+  j["camera"] = camera_json(camera);
   return j.dump();
 }
 

@@ -53,6 +53,22 @@ std::string format_status(const json& s) {
         << c.value("inserted", 0) << ", dropped " << c.value("dropped", 0) << "\n";
   }
   if (s.contains("tube_fill")) out << "tubes      " << s["tube_fill"].dump() << "\n";
+  if (s.contains("devices") && s["devices"].is_object() && s["devices"].contains("camera") &&
+      s["devices"]["camera"].is_object()) {
+    // Optional device: one line says whether pictures are being taken, and why not.
+    const json& camera = s["devices"]["camera"];
+    out << "camera     " << text_of(camera.value("state", json("?")));
+    if (const auto device = camera.value("device", std::string()); !device.empty()) out << ", " << device;
+    if (camera.value("frames", 0) > 0) {
+      out << ", " << camera.value("width", 0) << "x" << camera.value("height", 0) << ", "
+          << camera.value("frames", 0) << " frames";
+    }
+    const std::string state = camera.value("state", std::string());
+    if (const auto error = camera.value("last_error", std::string()); !error.empty() && state != "connected") {
+      out << ": " << error;
+    }
+    out << "\n";
+  }
   if (s.contains("devices") && s["devices"].is_object()) {
     out << "devices\n";
     write_object(out, s["devices"], 2);
