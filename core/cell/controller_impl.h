@@ -55,6 +55,9 @@ struct CellController::Impl {
   PlannedScan scan_and_plan(int pass);  // pass 0: the normal scan (picking.scan_passes); else that pass alone
   PlannedScan scan_and_plan(const std::vector<int>& passes);  // the passes merged into one scan
   bool bin_looks_empty(const PlannedScan& scan) const;
+  // --- recovery.cpp: nothing pickable, beyond other views ---
+  enum class RecoveryPick { none, picked, failed, no_tube };
+  RecoveryPick try_turned_pick(const PlannedScan& scan);  // one wall-blocked pellet, cup turned
   std::string unreachable_release(const Detection& det, const PickCandidate& pick) const;  // "": reachable
   // The part on the cup after the lift, or nothing (every attempt failed, or it dropped).
   std::optional<HeldPart> pick(const PlannedScan& scan, int detection);

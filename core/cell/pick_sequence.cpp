@@ -54,6 +54,7 @@ void CellController::Impl::run_cycle() {
   std::vector<int> tried, empty_passes;
   bool saw_something = false;
   int recovery = 0;
+  int turned_picks = 0;  // turned-cup recovery picks since the last batch (bounded like rescans)
   std::vector<int> passes = config.picking.scan_passes;
   while (true) {
     checkpoint();
@@ -74,6 +75,19 @@ void CellController::Impl::run_cycle() {
                                             std::to_string(recovery + 1) + " scans");
         return;
       }
+      // A wall-blocked pellet first: turning the cup on its mantle changes more than another view.
+      if (!scan.detections.empty() && turned_picks < config.picking.max_recovery_scans) {
+        ++turned_picks;
+        const RecoveryPick turned = try_turned_pick(scan);
+        if (turned == RecoveryPick::no_tube) return;
+        if (turned != RecoveryPick::none) {  // the pile changed (or the cup touched it): look again
+          tried.clear();
+          empty_passes.clear();
+          saw_something = false;
+          passes = config.picking.scan_passes;
+          continue;
+        }
+      }
       std::vector<int> next = next_recovery_passes(config.picking.scan_passes, tried);
       // An empty-looking bin still needs its dark strips seen, from whatever view is left.
       if (next.empty() && !saw_something) next = config.picking.scan_passes;
@@ -93,6 +107,7 @@ void CellController::Impl::run_cycle() {
     saw_something = false;
     passes = config.picking.scan_passes;
     recovery = 0;
+    turned_picks = 0;
     const int limit = config.picking.max_picks_per_scan > 0
                           ? std::min<int>(config.picking.max_picks_per_scan, static_cast<int>(scan.plan.batch.size()))
                           : static_cast<int>(scan.plan.batch.size());

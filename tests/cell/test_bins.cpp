@@ -65,10 +65,9 @@ struct BinRun {
 
 }  // namespace
 
-// The target. Known gap: two pellets in the x_min / y_max corner (one leaning 15 deg on
-// the other, its only sealable mantle normal leaning toward the x_min wall) stay: see
-// docs/cell-controller.md. Kept visible, not hidden.
-TEST_CASE("the default demo bin (30 pellets, seed 1) is emptied", "[cell][bins][!mayfail]") {
+// The target. Its last two pellets sit in the x_min / y_max corner, one leaning 15 deg on
+// the other with its top-line normal toward the x_min wall: the turned mantle pick takes it.
+TEST_CASE("the default demo bin (30 pellets, seed 1) is emptied", "[cell][bins]") {
   BinRun run(30, 1);
   run.run();
   const CellStatus status = run.controller.status();

@@ -1,0 +1,32 @@
+// Nothing-pickable recovery beyond other views: a wall-blocked pellet picked on its mantle turned
+// toward the bin centre (turned_pick.h). Journalled as an ordinary pick (pick_begin carries the
+// point and approach), so a restart resolves it like any other.
+#include "core/cell/controller_impl.h"
+#include "core/cell/turned_pick.h"
+
+namespace pelletcell::cell {
+
+CellController::Impl::RecoveryPick CellController::Impl::try_turned_pick(const PlannedScan& scan) {
+  for (std::size_t d = 0; d < scan.plan.picks.size(); ++d) {
+    const PickCandidate& refused = scan.plan.picks[d];
+    if (refused.pickable || refused.reason.find("bin wall") == std::string::npos) continue;
+    const std::optional<TurnedPick> turned = turned_mantle_pick(scan.detections, static_cast<int>(d), pick_params);
+    if (!turned) continue;
+    PickCandidate candidate = turned->candidate;
+    candidate.exposed = refused.exposed;
+    if (!unreachable_release(scan.detections[d], candidate).empty()) continue;
+    PlannedScan one = scan;
+    one.plan.picks[d] = candidate;
+    one.plan.batch = {static_cast<int>(d)};
+    emit("recovery", {{"kind", "turned_pick"}, {"detection", d}, {"turn_deg", turned->turn_deg},
+                      {"why", refused.reason}});
+    const std::optional<HeldPart> part = pick(one, static_cast<int>(d));
+    if (!part) return RecoveryPick::failed;
+    const InsertOutcome outcome = insert_held(*part, static_cast<int>(d));
+    if (outcome == InsertOutcome::no_tube) return RecoveryPick::no_tube;
+    return RecoveryPick::picked;
+  }
+  return RecoveryPick::none;
+}
+
+}  // namespace pelletcell::cell
