@@ -129,7 +129,11 @@ void CameraLink::record_failure(const std::string& error) {
 }
 
 void CameraLink::run() {
-  source_->activate();  // sim: one bounded connect attempt; a failure shows in the first grab
+  try {
+    source_->activate();  // sim: one bounded connect attempt; a failure shows in the first grab
+  } catch (const std::exception& e) {
+    record_failure(e.what());  // an exception must not leave this thread (it would end the daemon)
+  }
   double backoff_ms = settings_.backoff_min_ms;
   const double grab_timeout_ms = settings_.source.timeout_ms;
   std::unique_lock lock(mutex_);

@@ -4,12 +4,16 @@
 // disabled camera makes no source and no request; a source that cannot be made is faulted.
 // Waits are bounded polls; nothing asserts a speed.
 #include <catch2/catch.hpp>
+#include <unistd.h>
+
 #include <chrono>
+#include <filesystem>
 #include <functional>
 #include <thread>
 
 #include "core/common/error.h"
 #include "daemon/devices/camera_link.h"
+#include "hal/camera/image_files.h"
 #include "tests/daemon_camera/camera_test_server.h"
 
 using namespace pelletcell;
@@ -161,4 +165,29 @@ TEST_CASE("camera link settings from the cell file: enabled, driver, address and
   CHECK(s.source.replay_dir == "/tmp/frames");
   CHECK(s.source.replay_loop);
   CHECK(s.source.timeout_ms == 750);
+}
+
+TEST_CASE("camera link: replay driver gives the files' pictures and loops past the last one") {
+  const std::string dir =
+      (std::filesystem::temp_directory_path() / ("pelletcell_link_replay_" + std::to_string(::getpid()))).string();
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  camera::write_image_file(dir + "/a.pgm", pattern_frame(32, 16, 1));
+  camera::write_image_file(dir + "/b.png", pattern_frame(32, 16, 2));
+  CameraLinkSettings settings;
+  settings.enabled = true;
+  settings.source.driver = "replay";
+  settings.source.replay_dir = dir;
+  settings.source.replay_loop = true;
+  settings.idle_grab_interval_ms = 10;
+  CameraLink link;
+  link.start(settings);
+  REQUIRE(eventually([&] { return link.status().frames >= 5; }));  // more grabs than files: it looped
+  CHECK(link.status().state == CameraLinkState::connected);
+  CHECK(link.status().failures == 0);
+  const auto frame = link.grab_fresh(CameraLink::now_ns(), 3000);
+  REQUIRE(frame.has_value());
+  CHECK((frame->pixels == pattern_frame(32, 16, 1).pixels || frame->pixels == pattern_frame(32, 16, 2).pixels));
+  link.stop();
+  std::filesystem::remove_all(dir);
 }
