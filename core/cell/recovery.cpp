@@ -18,7 +18,7 @@ CellController::Impl::RecoveryPick CellController::Impl::try_turned_pick(const P
     PlannedScan one = scan;
     one.plan.picks[d] = candidate;
     one.plan.batch = {static_cast<int>(d)};
-    emit("recovery", {{"kind", "turned_pick"}, {"detection", d}, {"turn_deg", turned->turn_deg},
+    emit("recovery", {{"action", "turned_pick"}, {"detection", d}, {"turn_deg", turned->turn_deg},
                       {"why", refused.reason}});
     const std::optional<HeldPart> part = pick(one, static_cast<int>(d));
     if (!part) return RecoveryPick::failed;

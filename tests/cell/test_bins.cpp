@@ -50,7 +50,7 @@ struct BinRun {
     controller.run();
     if (!std::getenv("CELL_TEST_VERBOSE")) return;
     for (const auto& j : recorder.events)
-      if (j["kind"] == "scan" || j["kind"] == "state" || j["kind"] == "nudge") std::cerr << j.dump() << "\n";
+      if (j["kind"] == "scan" || j["kind"] == "state" || j["kind"] == "recovery") std::cerr << j.dump() << "\n";
     for (const auto& e : devices.events())
       if (e.kind == sim::WorldEventKind::jammed || e.kind == sim::WorldEventKind::lost)
         std::cerr << sim::to_string(e.kind) << " " << e.pellet << " tube " << e.tube << " " << e.detail << "\n";
