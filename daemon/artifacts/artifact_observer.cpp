@@ -81,14 +81,23 @@ int RunArtifacts::camera_pictures_written() const {
 }
 
 void RunArtifacts::write_camera_picture_for(const ScanJob& job) {
+  using Clock = std::chrono::steady_clock;
+  const auto ms_since = [](Clock::time_point t0) {
+    return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+  };
   try {
+    const auto asked = Clock::now();
     const auto frame = camera_(job.scan_done_ns);
     if (!frame) {
       spdlog::warn("run artifacts: scan {}: no camera picture (no frame from the camera in time)", job.index);
       return;
     }
+    const double waited_ms = ms_since(asked);
+    const auto writing = Clock::now();
     const std::string path = write_camera_picture(run_dir_, job.index, *frame);
-    spdlog::debug("run artifacts: {}", path);
+    // One line a scan: what the picture cost (waiting for a fresh frame, encoding and writing).
+    spdlog::info("run artifacts: {} ({}x{}, frame after {:.0f} ms, written in {:.1f} ms)", path, frame->width,
+                 frame->height, waited_ms, ms_since(writing));
     const std::lock_guard lock(mutex_);
     ++camera_written_;
   } catch (const std::exception& e) {

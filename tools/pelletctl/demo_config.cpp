@@ -52,6 +52,12 @@ std::string demo_config_text(std::string_view yaml_text, const DemoPorts& ports,
   section(root, "robot", source_name)["rsi_port"] = ports.rsi;
   section(root, "gripper", source_name)["port"] = ports.modbus;
   section(root, "scanner", source_name)["port"] = ports.scanner;
+  if (ports.camera != 0) {
+    YAML::Node camera = section(root, "camera", source_name);
+    camera["enabled"] = true;
+    camera["driver"] = "sim";
+    camera["port"] = ports.camera;
+  }
   YAML::Node daemon = section(root, "daemon", source_name);
   daemon["state_dir"] = paths.state_dir;
   daemon["socket"] = paths.socket_path;
@@ -75,6 +81,7 @@ DemoPorts pick_free_ports() {
   ports.rsi = distinct(SOCK_DGRAM);
   ports.modbus = distinct(SOCK_STREAM);
   ports.scanner = distinct(SOCK_STREAM);
+  ports.camera = distinct(SOCK_STREAM);
   return ports;
 }
 

@@ -69,6 +69,7 @@ void clear_previous_run(const DemoLayout& run) {
     const std::string name = entry.path().filename().string();
     const std::string ext = entry.path().extension().string();
     if (name.rfind("scan_", 0) == 0 && (ext == ".ply" || ext == ".png")) fs::remove(entry.path());
+    if (name.rfind("camera_", 0) == 0 && ext == ".png") fs::remove(entry.path());
   }
 }
 
@@ -128,7 +129,8 @@ class DemoRun {
       const DemoPorts ports = pick_free_ports();
       write_config(ports);
       log("ports: RSI " + std::to_string(ports.rsi) + "/udp, Modbus " + std::to_string(ports.modbus) +
-          "/tcp, scanner " + std::to_string(ports.scanner) + "/tcp (attempt " + std::to_string(attempt) + ")");
+          "/tcp, scanner " + std::to_string(ports.scanner) + "/tcp, camera " + std::to_string(ports.camera) +
+          "/tcp (attempt " + std::to_string(attempt) + ")");
       // The daemon first: its RSI socket must listen before the robot switches RSI on (the
       // controller's Timeout runs out in 400 ms; a daemon that starts later on a loaded machine
       // would meet a session that already ended in RSITimeout). The devices reconnect to the
@@ -145,7 +147,8 @@ class DemoRun {
         continue;
       }
       std::vector<std::string> sim_argv{sim_program, "--config", run_.config, "--pellets", std::to_string(options_.pellets),
-                                        "--seed", std::to_string(options_.seed), "--truth", run_.truth};
+                                        "--seed", std::to_string(options_.seed), "--truth", run_.truth,
+                                        "--camera-listen", "127.0.0.1:" + std::to_string(ports.camera)};
       if (!options_.faults_path.empty()) {
         sim_argv.push_back("--faults");
         sim_argv.push_back(fs::absolute(options_.faults_path).string());
@@ -194,11 +197,21 @@ class DemoRun {
       const bool gripper = devices.value("gripper", json::object()).value("connected", false);
       const std::string scanner_state = devices.value("scanner", json::object()).value("state", "");
       const bool scanner = scanner_state == "connected" || scanner_state == "acquiring";
-      if (rsi && gripper && scanner) return true;
-      missing = std::string(rsi ? "" : " robot (RSI)") + (gripper ? "" : " gripper I/O") + (scanner ? "" : " scanner");
+      // The camera is optional: waited for only while it is on its way (so the first scan gets
+      // its picture); disabled or faulted it is not waited for.
+      const std::string camera_state = devices.value("camera", json::object()).value("state", "");
+      const bool camera = camera_state != "connecting" && camera_state != "reconnecting";
+      if (rsi && gripper && scanner && camera) return true;
+      missing = std::string(rsi ? "" : " robot (RSI)") + (gripper ? "" : " gripper I/O") + (scanner ? "" : " scanner") +
+                (camera ? "" : " camera");
       usleep(100000);
     }
     return false;
+  }
+
+  std::string camera_state_now() {
+    const json status = result_of(client_->call("status"), "status");
+    return status.value("devices", json::object()).value("camera", json::object()).value("state", "absent");
   }
 
   void follow_cell(DemoOutcome& outcome) {
@@ -208,7 +221,7 @@ class DemoRun {
       outcome.cause = "the daemon's devices did not come up:" + missing;
       return;
     }
-    log("pelletcelld: robot, gripper I/O and scanner connected");
+    log("pelletcelld: robot, gripper I/O and scanner connected (camera: " + camera_state_now() + ")");
     const auto reply = client_->call("start");
     if (!reply.ok) {
       outcome.cause = "the daemon refused start: " + reply.error;
@@ -301,11 +314,25 @@ class DemoRun {
       outcome.report_json = report.dump(2);
       std::ofstream(run_.report, std::ios::trunc) << outcome.report_json << "\n";
       outcome.report_path = run_.report;
-      outcome.report_text = artifacts::format_report(report);
+      outcome.report_text = artifacts::format_report(report) + camera_pictures_line(report.at("scans").get<int>());
       outcome.complete = artifacts::report_complete(report);
     } catch (const std::exception& e) {
       outcome.cause += std::string(outcome.cause.empty() ? "" : "; ") + "no report: " + e.what();
     }
+  }
+
+  // The daemon writes camera_NNN.png beside scan_NNN.png when its camera gave a frame; not a
+  // key of report.json (issue 6 fixes those), a line of the printed report.
+  std::string camera_pictures_line(int scans) const {
+    int pictures = 0;
+    for (const auto& entry : fs::directory_iterator(run_.dir)) {
+      const std::string name = entry.path().filename().string();
+      pictures += name.rfind("camera_", 0) == 0 && entry.path().extension() == ".png";
+    }
+    const std::string line = "camera pictures     " + std::to_string(pictures) + " of " + std::to_string(scans) +
+                             " scans\n";
+    log(line.substr(0, line.size() - 1));
+    return line;
   }
 
   const DemoOptions& options_;
