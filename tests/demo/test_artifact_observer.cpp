@@ -43,13 +43,13 @@ TEST_CASE("run artifacts: events.jsonl while running, scan files after flush") {
     PickPlan plan;
     plan.picks.resize(detections.size());
     for (int i = 0; i < static_cast<int>(detections.size()); ++i) plan.order.push_back(i);
-    run.on_scan(1, {pile.cloud, {}}, detections, plan);
-    run.on_scan(2, {pile.cloud, {}}, detections, plan);
+    run.on_scan(1, {pile.cloud, {}, {}}, detections, plan);
+    run.on_scan(2, {pile.cloud, {}, {}}, detections, plan);
     run.flush();
     CHECK(run.scans_written() == 2);
     CHECK(std::filesystem::file_size(dir / "scan_001.png") > 1000);
     CHECK(std::filesystem::exists(dir / "scan_002.ply"));
-    run.on_scan(3, {pile.cloud, {}}, detections, plan);
+    run.on_scan(3, {pile.cloud, {}, {}}, detections, plan);
   }  // the destructor writes what is still queued
   CHECK(std::filesystem::exists(dir / "scan_003.png"));
   std::filesystem::remove_all(dir.parent_path());
