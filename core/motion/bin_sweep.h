@@ -2,13 +2,14 @@
 // The scanning sweep over the configured bin as a CartesianTrajectory of FLANGE poses (RSI runs
 // in tool 0), at picking.scan_speed_mm_s. Pure planning: no I/O, no clock.
 //
-// Passes (pass 0 is the default scan; the others are recovery views with different shadows):
+// Passes (each a view with other shadows; picking.scan_passes says which make one scan, the
+// controller merges them and uses the others as recovery views, core/cell/scan_views.h):
 //   pass 0: sensor straight down (flange A 0, B 0, C 180), the laser line across the bin.
 //   pass 1: the sensor tilted by +kRecoveryTiltDeg about its laser line (looks back along the sweep).
 //   pass 2: tilted by -kRecoveryTiltDeg (looks ahead).
 //   pass >= 3: pass 1 and 2 alternate.
 // A 180 deg turn of the sensor about its z is not offered: it is beyond robot.max_correction_angle
-// (60 deg in config/sim-cell.yaml) from the RSI start pose.
+// (100 deg in config/sim-cell.yaml) from the RSI start pose.
 // Every pass: sweep along the base axis (x or y) nearest the sensor's y axis, the line centre over
 // the bin's centre line, the line centre meeting the bin floor at 90 % of the measuring range,
 // at constant speed from 10 mm (plus the tilt's lean over the wall height) before the bin to the
