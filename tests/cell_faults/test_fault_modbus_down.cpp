@@ -16,12 +16,7 @@ TEST_CASE("Modbus server down and back mid-run: reconnect, the run goes on, no l
   CellRun run({"modbus", kPellets, 3, {"on sealed 2 modbus_down 1500", "on picked 3 modbus_down 1500"}});
   with_logs(run, [&] {
     REQUIRE(run.call("start").contains("accepted"));
-    const Status end = run.wait_for(
-        [](const Status& s) {
-          const std::string state = s.value("state", "");
-          return state == "bin_empty" || state == "faulted" || state == "nothing_pickable" || state == "tubes_full";
-        },
-        240, "the end of the run");
+    const Status end = wait_for_end(run);
     INFO("end status: " << end.dump());
     CHECK(end.at("state") == "bin_empty");
     CHECK(end.at("counters").at("dropped") == 0);
@@ -60,12 +55,7 @@ TEST_CASE("Modbus down longer than the ride-out while holding: fault, part kept,
                  "the gripper link back");
     std::string reply;
     CHECK(run.pelletctl({"reset"}, &reply) == 0);
-    const Status end = run.wait_for(
-        [](const Status& s) {
-          const std::string state = s.value("state", "");
-          return state == "bin_empty" || state == "faulted" || state == "nothing_pickable" || state == "tubes_full";
-        },
-        240, "the end of the run");
+    const Status end = wait_for_end(run);
     INFO("end status: " << end.dump());
     CHECK(end.at("state") == "bin_empty");
     CHECK(end.at("counters").at("dropped") == 0);

@@ -17,12 +17,7 @@ TEST_CASE("vacuum lost in transfer: detected, the pellet accounted for, picked a
         [](const nlohmann::json& e) { return e.value("kind", "") == "drop"; }, 180, "drop");
     INFO("drop event: " << drop.dump());
     CHECK(drop.value("where", "") != "restart");
-    const Status end = run.wait_for(
-        [](const Status& s) {
-          const std::string state = s.value("state", "");
-          return state == "bin_empty" || state == "faulted" || state == "nothing_pickable" || state == "tubes_full";
-        },
-        240, "the end of the run");
+    const Status end = wait_for_end(run);
     INFO("end status: " << end.dump());
     CHECK(end.at("state") == "bin_empty");
     const nlohmann::json& counters = end.at("counters");
