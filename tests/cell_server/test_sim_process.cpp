@@ -20,7 +20,9 @@
 #include <sstream>
 #include <thread>
 
-extern char** environ;
+#include "tests/support/child_process.h"
+
+using pelletcell::test::ChildProcess;
 
 namespace fs = std::filesystem;
 
@@ -44,69 +46,6 @@ struct TempDir {
   fs::path path;
 };
 
-// A child with stdout on a pipe and stderr in a file.
-struct Child {
-  Child(const std::vector<std::string>& args, const fs::path& stderr_path) {
-    int fds[2];
-    REQUIRE(::pipe(fds) == 0);
-    posix_spawn_file_actions_t actions;
-    posix_spawn_file_actions_init(&actions);
-    posix_spawn_file_actions_adddup2(&actions, fds[1], 1);
-    posix_spawn_file_actions_addclose(&actions, fds[0]);
-    posix_spawn_file_actions_addopen(&actions, 2, stderr_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    std::vector<std::string> all{kSim};
-    all.insert(all.end(), args.begin(), args.end());
-    std::vector<char*> argv;
-    for (std::string& a : all) argv.push_back(a.data());
-    argv.push_back(nullptr);
-    REQUIRE(posix_spawn(&pid, kSim.c_str(), &actions, nullptr, argv.data(), environ) == 0);
-    posix_spawn_file_actions_destroy(&actions);
-    ::close(fds[1]);
-    out_fd = fds[0];
-  }
-  ~Child() {
-    if (pid > 0) {
-      ::kill(pid, SIGKILL);
-      ::waitpid(pid, nullptr, 0);
-    }
-    ::close(out_fd);
-  }
-  // The next stdout line, or "" when none comes within the deadline.
-  std::string read_line(std::chrono::milliseconds deadline) {
-    const auto end = std::chrono::steady_clock::now() + deadline;
-    while (true) {
-      if (const auto nl = buffer.find('\n'); nl != std::string::npos) {
-        std::string line = buffer.substr(0, nl);
-        buffer.erase(0, nl + 1);
-        return line;
-      }
-      const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(end - std::chrono::steady_clock::now());
-      if (left.count() <= 0) return "";
-      pollfd p{out_fd, POLLIN, 0};
-      if (::poll(&p, 1, static_cast<int>(left.count())) <= 0) return "";
-      char chunk[256];
-      const ssize_t n = ::read(out_fd, chunk, sizeof chunk);
-      if (n <= 0) return "";
-      buffer.append(chunk, static_cast<std::size_t>(n));
-    }
-  }
-  // Exit code, or -1 if it does not exit within the deadline (then it is killed).
-  int wait_exit(std::chrono::milliseconds deadline) {
-    const auto end = std::chrono::steady_clock::now() + deadline;
-    while (std::chrono::steady_clock::now() < end) {
-      int status = 0;
-      if (::waitpid(pid, &status, WNOHANG) == pid) {
-        pid = -1;
-        return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-      }
-      std::this_thread::sleep_for(std::chrono::milliseconds(10));
-    }
-    return -1;
-  }
-  pid_t pid = -1;
-  int out_fd = -1;
-  std::string buffer;
-};
 
 struct Run {
   int exit_code;
@@ -115,7 +54,7 @@ struct Run {
 
 Run run_sim(const std::vector<std::string>& args) {
   TempDir dir;
-  Child child(args, dir.path / "err");
+  ChildProcess child(kSim, args, dir.path / "err");
   Run run;
   run.exit_code = child.wait_exit(std::chrono::seconds(20));
   run.out = child.read_line(std::chrono::milliseconds(10));
@@ -208,7 +147,7 @@ TEST_CASE("pelletcell-sim: READY, robot telegrams, Modbus, SIGTERM -> exit 0 and
   std::ofstream(dir.path / "faults.txt") << "# one of each trigger\nat 0.2 scanner_gap 3\non sealed 1 slip\n";
   const fs::path truth_path = dir.path / "truth.json";
 
-  Child child({"--config", (dir.path / "cell.yaml").string(), "--pellets", "5", "--seed", "2", "--modbus-listen",
+  ChildProcess child(kSim, {"--config", (dir.path / "cell.yaml").string(), "--pellets", "5", "--seed", "2", "--modbus-listen",
                "127.0.0.1:0", "--faults", (dir.path / "faults.txt").string(), "--truth", truth_path.string(),
                "--rsi-restart-ms", "300"},
               dir.path / "err");
@@ -257,7 +196,7 @@ TEST_CASE("pelletcell-sim: READY, robot telegrams, Modbus, SIGTERM -> exit 0 and
   for (int i = 0; i < 300 && !fs::exists(truth_path); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(10));
   CHECK(fs::exists(truth_path));
 
-  REQUIRE(::kill(child.pid, SIGTERM) == 0);
+  REQUIRE(::kill(child.pid(), SIGTERM) == 0);
   CHECK(child.wait_exit(std::chrono::seconds(10)) == 0);
   CHECK(child.read_line(std::chrono::milliseconds(100)).empty());  // READY is the only stdout line
   const std::string err = slurp(dir.path / "err");

@@ -25,8 +25,9 @@
 #include "hal/camera/camera_source.h"
 #include "hal/camera/image_files.h"
 #include "tests/camera/temp_dir.h"
+#include "tests/support/child_process.h"
 
-extern char** environ;
+using pelletcell::test::ChildProcess;
 
 namespace fs = std::filesystem;
 using namespace pelletcell;
@@ -68,69 +69,6 @@ struct UdpSink {
   ~UdpSink() { ::close(fd); }
 };
 
-// A child with stdout on a pipe (or a file) and stderr in a file.
-struct Child {
-  pid_t pid = -1;
-  int out_fd = -1;
-  std::string buffer;
-
-  Child(const std::string& program, const std::vector<std::string>& args, const fs::path& stderr_path) {
-    int fds[2];
-    REQUIRE(::pipe(fds) == 0);
-    posix_spawn_file_actions_t actions;
-    posix_spawn_file_actions_init(&actions);
-    posix_spawn_file_actions_adddup2(&actions, fds[1], 1);
-    posix_spawn_file_actions_addclose(&actions, fds[0]);
-    posix_spawn_file_actions_addopen(&actions, 2, stderr_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    std::vector<std::string> all{program};
-    all.insert(all.end(), args.begin(), args.end());
-    std::vector<char*> argv;
-    for (std::string& a : all) argv.push_back(a.data());
-    argv.push_back(nullptr);
-    REQUIRE(posix_spawn(&pid, program.c_str(), &actions, nullptr, argv.data(), environ) == 0);
-    posix_spawn_file_actions_destroy(&actions);
-    ::close(fds[1]);
-    out_fd = fds[0];
-  }
-  ~Child() {
-    if (pid > 0) {
-      ::kill(pid, SIGKILL);
-      ::waitpid(pid, nullptr, 0);
-    }
-    ::close(out_fd);
-  }
-  // Everything on stdout up to the first newline, or "" when none comes before the deadline.
-  std::string read_line(std::chrono::milliseconds deadline) {
-    const auto end = std::chrono::steady_clock::now() + deadline;
-    while (buffer.find('\n') == std::string::npos) {
-      const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(end - std::chrono::steady_clock::now());
-      if (left.count() <= 0) return "";
-      pollfd p{out_fd, POLLIN, 0};
-      if (::poll(&p, 1, static_cast<int>(left.count())) != 1) return "";
-      char chunk[512];
-      const ssize_t got = ::read(out_fd, chunk, sizeof chunk);
-      if (got <= 0) return "";
-      buffer.append(chunk, static_cast<std::size_t>(got));
-    }
-    const auto nl = buffer.find('\n');
-    std::string line = buffer.substr(0, nl);
-    buffer.erase(0, nl + 1);
-    return line;
-  }
-  // Exit code, or -1 if it does not exit within the deadline.
-  int wait_exit(std::chrono::milliseconds deadline) {
-    const auto end = std::chrono::steady_clock::now() + deadline;
-    while (std::chrono::steady_clock::now() < end) {
-      int status = 0;
-      if (::waitpid(pid, &status, WNOHANG) == pid) {
-        pid = -1;
-        return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-      }
-      std::this_thread::sleep_for(std::chrono::milliseconds(10));
-    }
-    return -1;
-  }
-};
 
 struct CliRun {
   int exit_code;
@@ -138,18 +76,8 @@ struct CliRun {
 };
 
 CliRun pelletctl(const std::vector<std::string>& args, const fs::path& dir) {
-  Child child(kPelletctl, args, dir / "cli.err");
-  std::string out;
-  const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(30);
-  while (std::chrono::steady_clock::now() < end) {
-    pollfd p{child.out_fd, POLLIN, 0};
-    if (::poll(&p, 1, 100) == 1) {
-      char chunk[512];
-      const ssize_t got = ::read(child.out_fd, chunk, sizeof chunk);
-      if (got <= 0) break;
-      out.append(chunk, static_cast<std::size_t>(got));
-    }
-  }
+  ChildProcess child(kPelletctl, args, dir / "cli.err");
+  std::string out = child.read_all(std::chrono::seconds(30));
   const int code = child.wait_exit(std::chrono::seconds(10));
   return {code, out, slurp(dir / "cli.err")};
 }
@@ -162,7 +90,7 @@ TEST_CASE("pelletcell-sim --camera-listen serves frames of the pile; pelletctl c
   const fs::path root(dir.path());
   UdpSink robot_sink;
   std::ofstream(root / "cell.yaml") << replaced(slurp(kConfig), "rsi_port: 49152", "rsi_port: " + std::to_string(robot_sink.port));
-  Child sim(kSim,
+  ChildProcess sim(kSim,
             {"--config", (root / "cell.yaml").string(), "--pellets", "10", "--seed", "4", "--modbus-listen", "127.0.0.1:0",
              "--scanner-listen", "127.0.0.1:0", "--camera-listen", "127.0.0.1:0"},
             root / "sim.err");
@@ -198,7 +126,7 @@ TEST_CASE("pelletcell-sim --camera-listen serves frames of the pile; pelletctl c
   CHECK(written.width == frame.width);
   CHECK(written.pixels == frame.pixels);  // nothing moved: the sim robot stands still without a daemon
 
-  REQUIRE(::kill(sim.pid, SIGTERM) == 0);
+  REQUIRE(::kill(sim.pid(), SIGTERM) == 0);
   CHECK(sim.wait_exit(std::chrono::seconds(10)) == 0);
   CHECK_THAT(slurp(root / "sim.err"), Contains("camera: 2 frames rendered, 2 sent"));
 }
@@ -207,7 +135,7 @@ TEST_CASE("pelletcell-sim refuses a bad --camera-listen with the usage (exit 2)"
   const test::TempDir dir("sim-camera-args");
   const fs::path root(dir.path());
   for (const char* bad : {"nowhere", "127.0.0.1:70000", "127.0.0.1:x"}) {
-    Child sim(kSim, {"--config", kConfig, "--camera-listen", bad}, root / "err");
+    ChildProcess sim(kSim, {"--config", kConfig, "--camera-listen", bad}, root / "err");
     CHECK(sim.wait_exit(std::chrono::seconds(10)) == 2);
     CHECK_THAT(slurp(root / "err"), Contains("--camera-listen") && Contains("usage"));
   }
