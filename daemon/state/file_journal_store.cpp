@@ -3,6 +3,7 @@
 #include "daemon/state/file_journal_store.h"
 
 #include <fcntl.h>
+#include <sys/file.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -68,6 +69,14 @@ FileJournalStore::FileJournalStore(std::string state_dir) : dir_(std::move(state
   journal_fd_ = ::open(path.c_str(), O_RDWR | O_CREAT | O_APPEND | O_CLOEXEC, 0640);
   if (journal_fd_ < 0) fail("cannot open journal", path);
   try {
+    // One writer per state directory: a second daemon on it would interleave journals and count
+    // pellets twice. The kernel drops the lock when the holder dies, even by SIGKILL.
+    if (::flock(journal_fd_, LOCK_EX | LOCK_NB) != 0) {
+      if (errno == EWOULDBLOCK)
+        throw FileFormatError("state directory " + dir_ + " is in use: another process holds " + path +
+                              " (is a second pelletcelld running on it?)");
+      fail("cannot lock", path);
+    }
     if (!existed) fsync_dir(dir_);
     const std::string text = read_all(journal_fd_, path);
     cell::ParsedJournal parsed;

@@ -16,7 +16,8 @@ namespace pelletcell::state {
 
 class FileJournalStore : public cell::JournalStore {
  public:
-  // Creates the directory (and parents) if missing. Throws FileFormatError.
+  // Creates the directory (and parents) if missing and locks the journal for this store's
+  // lifetime. Throws FileFormatError, also when another store (process) holds the lock.
   explicit FileJournalStore(std::string state_dir);
   ~FileJournalStore() override;
   FileJournalStore(const FileJournalStore&) = delete;

@@ -1,6 +1,8 @@
 // The file store: records survive reopening, a torn last line is cut off with a warning, garbage
 // is a clear error, the snapshot is replaced atomically (never a temp file left as the truth).
 #include <catch2/catch.hpp>
+
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -74,7 +76,8 @@ TEST_CASE("file store: records and the snapshot survive reopening", "[cell][stor
   CHECK(to_json(*loaded) == to_json(snapshot));
   CHECK_FALSE(fs::exists(dir.path / "nested" / "state" / "inventory.json.tmp"));
   again.append(record(3, RecordKind::scan));
-  CHECK(FileJournalStore((dir.path / "nested" / "state").string()).load_records().size() == 3);
+  const std::string on_disk = read_file(dir.path / "nested" / "state" / "journal.jsonl");
+  CHECK(std::count(on_disk.begin(), on_disk.end(), '\n') == 3);  // on disk when append returned
 }
 
 TEST_CASE("file store: a torn last line is ignored with a warning and cut off", "[cell][store]") {
@@ -89,12 +92,14 @@ TEST_CASE("file store: a torn last line is ignored with a warning and cut off", 
   const std::size_t second = full.find('\n') + 1;
   // The crash tore the second record after 9 bytes.
   fs::resize_file(dir.path / "journal.jsonl", second + 9);
-  FileJournalStore store(dir.path.string());
-  CHECK(store.load_records().size() == 1);
-  REQUIRE(store.warnings().size() == 1);
-  CHECK_THAT(store.warnings()[0], Catch::Contains("torn last line"));
-  CHECK(fs::file_size(dir.path / "journal.jsonl") == second);  // cut, so the next append starts clean
-  store.append(record(2, RecordKind::pick_failed));
+  {
+    FileJournalStore store(dir.path.string());
+    CHECK(store.load_records().size() == 1);
+    REQUIRE(store.warnings().size() == 1);
+    CHECK_THAT(store.warnings()[0], Catch::Contains("torn last line"));
+    CHECK(fs::file_size(dir.path / "journal.jsonl") == second);  // cut, so the next append starts clean
+    store.append(record(2, RecordKind::pick_failed));
+  }
   FileJournalStore reopened(dir.path.string());
   CHECK(reopened.warnings().empty());
   REQUIRE(reopened.load_records().size() == 2);
@@ -131,4 +136,23 @@ TEST_CASE("file store: an unwritable state directory is an error, not a crash", 
   fs::create_directories(dir.path);
   { std::ofstream(dir.path / "file") << "x"; }
   CHECK_THROWS_AS(FileJournalStore((dir.path / "file" / "state").string()), FileFormatError);
+}
+
+TEST_CASE("file store: a second store on the same state directory is refused while the first lives",
+          "[cell][store]") {
+  TempDir dir;
+  {
+    FileJournalStore first(dir.path.string());
+    first.append(record(1, RecordKind::scan));
+    try {
+      FileJournalStore second(dir.path.string());
+      FAIL("a second store opened a locked state directory");
+    } catch (const FileFormatError& e) {
+      CHECK_THAT(e.what(), Catch::Contains("in use"));
+      CHECK_THAT(e.what(), Catch::Contains(dir.path.string()));
+    }
+    CHECK(first.load_records().size() == 1);  // the refused one changed nothing
+  }
+  FileJournalStore after(dir.path.string());  // the lock went with the first
+  CHECK(after.load_records().size() == 1);
 }
