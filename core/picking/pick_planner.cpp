@@ -127,6 +127,19 @@ Cylinder possible_extent(const Detection& d, const PickParams& p) {
   return c;
 }
 
+// The grid and matching rules exposure is measured with (one cell ~1/24 of a pellet diameter).
+HeightGrid exposure_grid(const PointCloud& cloud, const PickParams& p) {
+  HeightGridParams gp;
+  gp.cell_mm = std::clamp(p.pellet.diameter_mm / 24.0, 0.25, 0.5);
+  return HeightGrid(cloud, p.bin, gp);
+}
+
+ExposureParams exposure_params(const PickParams& p) {
+  ExposureParams ep;
+  ep.max_incidence_deg = p.max_incidence_deg;
+  return ep;
+}
+
 // What is fixed about one face of one candidate; the neighbours are judged later, against the
 // set of pellets already gone.
 struct FaceEval {
@@ -172,11 +185,8 @@ class Planner {
   void set_exposure(int i, double fraction) { candidates_[i].exposed = fraction; }
 
   void measure_exposure(const PointCloud& cloud) {
-    HeightGridParams gp;
-    gp.cell_mm = std::clamp(params_.pellet.diameter_mm / 24.0, 0.25, 0.5);
-    const HeightGrid grid(cloud, params_.bin, gp);
-    ExposureParams ep;
-    ep.max_incidence_deg = params_.max_incidence_deg;
+    const HeightGrid grid = exposure_grid(cloud, params_);
+    const ExposureParams ep = exposure_params(params_);
     for (int i = 0; i < n_; ++i) {
       Candidate& c = candidates_[i];
       c.occluded_by.assign(n_, 0);
@@ -418,11 +428,8 @@ PickParams pick_params_from_config(const CellConfig& config) {
 
 std::vector<double> exposed_fractions(const PointCloud& cloud, const std::vector<Detection>& detections,
                                       const PickParams& params) {
-  HeightGridParams gp;
-  gp.cell_mm = std::clamp(params.pellet.diameter_mm / 24.0, 0.25, 0.5);
-  const HeightGrid grid(cloud, params.bin, gp);
-  ExposureParams ep;
-  ep.max_incidence_deg = params.max_incidence_deg;
+  const HeightGrid grid = exposure_grid(cloud, params);
+  const ExposureParams ep = exposure_params(params);
   std::vector<double> out;
   for (const auto& d : detections) out.push_back(pellet_exposure(grid, d.pose, ep).fraction());
   return out;
