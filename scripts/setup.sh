@@ -14,6 +14,7 @@ packages=(
   build-essential cmake pkg-config ccache git
   libeigen3-dev libyaml-cpp-dev libspdlog-dev nlohmann-json3-dev catch2
   libbullet-dev libopencv-dev libpcl-dev libmodbus-dev libboost-dev libsystemd-dev libbenchmark-dev
+  libaravis-dev
   systemd
 )
 
