@@ -1,3 +1,3 @@
 pelletcell_test(NAME test_calibration LABEL unit
-  SOURCES test_sphere_solver.cpp
-  LIBS core_calibration)
+  SOURCES test_sphere_solver.cpp test_sphere_sim.cpp test_sphere_sim_calibration.cpp
+  LIBS core_calibration sim_calibration)
