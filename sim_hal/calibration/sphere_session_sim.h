@@ -19,9 +19,11 @@ struct SphereSessionPlan {
   double standoff_mm = 240;                  // sensor origin to the sphere centre along the view
   // The aim point must move in the laser plane, else a rotation of the mount about the sphere
   // centre in that plane is invisible (the solver refuses such a set): the stations shift the
-  // line along itself by up to +-lateral_spread and the range by up to +-range_spread.
-  double lateral_spread_mm = 8;
-  double range_spread_mm = 15;
+  // line along itself by up to +-lateral_spread and the range by up to +-range_spread. That
+  // rotation is the weakest direction, so the spread is as wide as the fan and range allow
+  // (bench/calibration: +-30 mm gives 2.4x less error than +-8 / +-15 mm).
+  double lateral_spread_mm = 30;
+  double range_spread_mm = 30;
   int profiles_per_station = 5;              // a short sweep along sensor y across the sphere
   double sweep_half_mm = 8;                  // -+ this about the centre
   // Robot absolute error, per station: the reported flange pose is off by a random rotation of

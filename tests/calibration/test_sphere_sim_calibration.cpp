@@ -6,8 +6,9 @@
 // the error of the mount from the noise. Per run we require the rotation error (deg) and the
 // translation error (mm) below 4 times their predicted standard deviation (3 axes summed in
 // quadrature): a Gaussian estimate exceeds that less than once in 10^3 runs. The fixed seeds make
-// each run reproducible. A second, absolute bound comes from docs/calibration.md's table: at
-// noise 0.012 mm and 95 profiles the mount is within 0.02 mm and 0.01 deg.
+// each run reproducible. At noise 0.012 mm the default session (13 stations, 65 profiles) predicts
+// sigma ~0.0024 mm / 0.0008 deg, so we also require the absolute 0.01 mm / 0.005 deg
+// (bench/calibration measured at most 0.0029 mm / 0.0011 deg over 10 seeds).
 #include <catch2/catch.hpp>
 
 #include <cmath>
@@ -60,8 +61,8 @@ TEST_CASE("sim sphere: the fit converges to the true mount from the nominal one"
     INFO("seed " << seed << "\n" << describe(r) << "error " << e.mm << " mm " << e.deg << " deg");
     CHECK(e.mm < 4 * e.sigma_mm);
     CHECK(e.deg < 4 * e.sigma_deg);
-    CHECK(e.mm < 0.02);
-    CHECK(e.deg < 0.01);
+    CHECK(e.mm < 0.01);
+    CHECK(e.deg < 0.005);
     CHECK((r.center_base_mm - target.center_base_mm).norm() < 0.01);
     // The noise is along the ray; its part along the sphere normal is sigma * cos(incidence).
     CHECK(r.rms_mm < 0.012);
