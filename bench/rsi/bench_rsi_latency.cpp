@@ -5,10 +5,12 @@
 //                     [--show-late N]
 // --compare runs the loaded case four times: nothing pinned, driver and robot pinned to
 // different CPUs, + the driver spinning before the due telegram, + the simulated controller
-// spinning before its tick. Each late cycle is attributed: either the simulated controller's own telegram
-// left late (its clock slipped: not the sensor's fault) or it left on time and the reply still
-// missed the next tick (the driver's share, whatever stalled it). Late cycles of the second kind
-// are listed with what the driver saw of them.
+// spinning before its tick. A cycle is late when no reply with its IPOC reached the simulated
+// controller's socket (kernel receipt stamp) within a cycle of the telegram's send (ReplyJudge,
+// sim_hal/robot/reply_judge.h): the sensor side's lates, listed with what the driver saw of them.
+// The simulated controller's own stalls (a KR C4's clock has none) are counted apart: telegrams
+// it sent late and the ticks those stalls took. The old count (no reply before the next nominal
+// tick, which after a stall of the controller's thread no reply could make) is printed beside.
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -87,10 +89,10 @@ std::string describe_episode(const std::vector<sim::SimCycleRecord>& record, std
     max_latency_ns = std::max(max_latency_ns, e.latency_ns);
     if (e.ipoc <= ipoc1) ++answered;
   }
-  for (std::size_t i = first; i <= last; ++i) max_sent_late_ns = std::max(max_sent_late_ns, record[i].send_lateness_ns);
+  for (std::size_t i = first; i <= last; ++i) max_sent_late_ns = std::max(max_sent_late_ns, record[i].own_lateness_ns);
   char line[320];
   std::snprintf(line, sizeof(line),
-                "IPOC %llu..%llu: %zu late cycle(s), telegrams left <= %.0f us after their ticks; the driver answered "
+                "IPOC %llu..%llu: %zu late cycle(s), telegrams left <= %.0f us late by the controller's own stall; answered "
                 "%zu of them; its longest wake-up there %.1f ms, longest receipt-to-reply %.1f ms",
                 static_cast<unsigned long long>(ipoc0), static_cast<unsigned long long>(ipoc1), last - first + 1,
                 static_cast<double>(max_sent_late_ns) / 1e3, answered, static_cast<double>(max_wakeup_ns) / 1e6,
@@ -128,10 +130,7 @@ Row run(const std::string& name, std::uint64_t cycles, const Options& options, c
   const auto log = driver.recent_cycles(settings.cycle_log_size);
   std::vector<double> round_trips;
   round_trips.reserve(record.size());
-  const auto tolerance_ns = std::int64_t{config.on_time_tolerance_us} * 1000;
-  const auto drivers_share = [&](std::size_t i) {
-    return !record[i].reply_in_time && record[i].send_lateness_ns <= tolerance_ns;
-  };
+  const auto drivers_share = [&](std::size_t i) { return !record[i].reply_in_time; };
   for (std::size_t i = 0; i < record.size(); ++i) {
     if (record[i].reply_ns >= 0) round_trips.push_back(static_cast<double>(record[i].reply_ns) / 1e3);
     if (!drivers_share(i) || (i > 0 && drivers_share(i - 1))) continue;
@@ -166,10 +165,11 @@ double per_10k(std::uint64_t n, std::uint64_t cycles) {
 }
 
 void print_table(const std::vector<Row>& rows) {
-  std::printf("\n| run | driver / robot thread | cycles | late | late per 10k | robot telegram left late (robot's share) | "
-              "robot on time (driver's share) | driver's share per 10k | of it in driver-thread stalls >= 20 ms (stalls) | RSITimeouts | reply p50 us | p99 us | p99.9 us | "
-              "max us | wake-up p99.9 us | wake-up max us | round trip at robot p99.9 us | max us | robot ticks sent late | "
-              "max send lateness ms | RT-thread page faults |\n");
+  std::printf("\n| run | driver / robot thread | cycles | late (no reply within a cycle of the send) | late per 10k | "
+              "of it in driver-thread stalls >= 20 ms (stalls) | old rule: late (no reply before the next tick) | old per 10k | "
+              "sim controller: telegrams sent late by its own stall | ticks those stalls took | its max own lateness ms | "
+              "RSITimeouts | reply p50 us | p99 us | p99.9 us | max us | wake-up p99.9 us | wake-up max us | "
+              "round trip at robot p99.9 us | max us | RT-thread page faults |\n");
   std::printf("| --- | --- |");
   for (int i = 0; i < 19; ++i) std::printf(" ---: |");
   std::printf("\n");
@@ -177,15 +177,15 @@ void print_table(const std::vector<Row>& rows) {
     const auto& c = r.robot;
     const auto& l = r.driver.reply_latency;
     const auto& w = r.driver.wakeup_latency;
-    std::printf("| %s | %s | %llu | %llu | %.2f | %llu | %llu | %.2f | %llu (%llu) | %d | %.0f | %.0f | %.0f | %.0f | %.0f | %.0f | %.0f | %.0f | %llu | "
-                "%.2f | %llu |\n",
+    std::printf("| %s | %s | %llu | %llu | %.2f | %llu (%llu) | %llu | %.2f | %llu | %llu | %.1f | %d | %.0f | %.0f | %.0f | %.0f | "
+                "%.0f | %.0f | %.0f | %.0f | %llu |\n",
                 r.name.c_str(), setup_text(r).c_str(), static_cast<unsigned long long>(c.cycles),
                 static_cast<unsigned long long>(c.late_cycles), per_10k(c.late_cycles, c.cycles),
-                static_cast<unsigned long long>(c.late_robot_late), static_cast<unsigned long long>(c.late_robot_on_time),
-                per_10k(c.late_robot_on_time, c.cycles), static_cast<unsigned long long>(r.driver_late_in_stalls),
-                static_cast<unsigned long long>(r.driver_stalls), c.stop_reason == sim::SimStopReason::rsi_timeout ? 1 : 0, l.p50_us,
-                l.p99_us, l.p999_us, l.max_us, w.p999_us, w.max_us, r.round_trip_p999_us, r.round_trip_max_us,
-                static_cast<unsigned long long>(c.telegrams_sent_late), c.max_send_lateness_us / 1e3,
+                static_cast<unsigned long long>(r.driver_late_in_stalls), static_cast<unsigned long long>(r.driver_stalls),
+                static_cast<unsigned long long>(c.late_by_next_tick), per_10k(c.late_by_next_tick, c.cycles),
+                static_cast<unsigned long long>(c.telegrams_sent_late), static_cast<unsigned long long>(c.controller_late_ticks),
+                c.max_own_lateness_us / 1e3, c.stop_reason == sim::SimStopReason::rsi_timeout ? 1 : 0, l.p50_us, l.p99_us,
+                l.p999_us, l.max_us, w.p999_us, w.max_us, r.round_trip_p999_us, r.round_trip_max_us,
                 static_cast<unsigned long long>(r.driver.counters.page_faults));
   }
 }
@@ -243,7 +243,7 @@ int main(int argc, char** argv) {
   print_table(rows);
   for (const auto& r : rows) {
     if (r.driver_late.empty()) continue;
-    std::printf("\n%s: %zu run(s) of late cycles with the robot on time%s\n", r.name.c_str(), r.driver_late.size(),
+    std::printf("\n%s: %zu run(s) of late cycles%s\n", r.name.c_str(), r.driver_late.size(),
                 static_cast<int>(r.driver_late.size()) > options.show_late ? " (first ones)" : "");
     for (std::size_t i = 0; i < r.driver_late.size() && static_cast<int>(i) < options.show_late; ++i) {
       std::printf("  %s\n", r.driver_late[i].c_str());

@@ -127,6 +127,7 @@ int main(int argc, char** argv) {
         "{\"stop_reason\":\"%s\",\"cycles\":%llu,\"good_replies\":%llu,\"late_cycles\":%llu,"
         "\"stale_replies\":%llu,\"bad_replies\":%llu,\"max_delay\":%lld,\"tick_overruns\":%llu,"
         "\"late_robot_late\":%llu,\"late_robot_on_time\":%llu,\"max_send_lateness_us\":%.0f,"
+        "\"late_by_next_tick\":%llu,\"telegrams_sent_late\":%llu,\"controller_late_ticks\":%llu,"
         "\"realtime_scheduling\":%s,"
         "\"tcp\":[%.4f,%.4f,%.4f,%.4f,%.4f,%.4f]}\n",
         to_string(c.stop_reason), static_cast<unsigned long long>(c.cycles),
@@ -134,7 +135,9 @@ int main(int argc, char** argv) {
         static_cast<unsigned long long>(c.stale_replies), static_cast<unsigned long long>(c.bad_replies),
         static_cast<long long>(c.max_delay), static_cast<unsigned long long>(c.tick_overruns),
         static_cast<unsigned long long>(c.late_robot_late), static_cast<unsigned long long>(c.late_robot_on_time),
-        c.max_send_lateness_us, c.realtime_scheduling ? "true" : "false", pose.x_mm,
+        c.max_send_lateness_us, static_cast<unsigned long long>(c.late_by_next_tick),
+        static_cast<unsigned long long>(c.telegrams_sent_late), static_cast<unsigned long long>(c.controller_late_ticks),
+        c.realtime_scheduling ? "true" : "false", pose.x_mm,
         pose.y_mm, pose.z_mm, pose.a_deg, pose.b_deg, pose.c_deg);
     return c.stop_reason == SimStopReason::stopped_by_caller ? 0 : 1;
   } catch (const std::exception& e) {

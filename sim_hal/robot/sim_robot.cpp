@@ -17,6 +17,7 @@
 #include <thread>
 
 #include "core/common/error.h"
+#include "sim_hal/robot/reply_judge.h"
 
 namespace pelletcell::sim {
 namespace {
@@ -205,15 +206,12 @@ struct SimRobot::Impl {
     std::int64_t deadline = monotonic_ns();
     std::array<std::uint64_t, 16> answered{};  // recent IPOCs that got a reply, to spot repeats
     std::size_t answered_next = 0;
+    ReplyJudge judge({cycle_ns, std::int64_t{config.on_time_tolerance_us} * 1000});
 
     const std::int64_t spin_ns = std::int64_t{config.spin_us} * 1000;
     for (std::uint64_t tick = 0; running.load(); ++tick) {
       sleep_until(deadline - spin_ns);
       while (monotonic_ns() < deadline) {
-      }
-      if (monotonic_ns() > deadline + cycle_ns) {
-        std::lock_guard lock(mutex);
-        ++counters.tick_overruns;
       }
       bool drop_telegram, drop_reply, delay_telegram, duplicate, reorder, garbage, silence;
       int delay_now_us;
@@ -251,36 +249,34 @@ struct SimRobot::Impl {
         rob.ipoc = ipoc;
         size = rsi::write_rob(out, rob, config.names, rsi::RobFormat{});
       }
-      // Measured before an injected delay: that one stands for the network, not for our clock.
-      const std::int64_t send_lateness = monotonic_ns() - deadline;
-      const bool robot_late = send_lateness > std::int64_t{config.on_time_tolerance_us} * 1000;
+      // Taken before an injected delay: that one stands for the network, not for our clock, and
+      // the reply deadline runs from here.
+      if (!empty) judge.telegram(ipoc, deadline, monotonic_ns());
       if (delay_telegram) sleep_until(monotonic_ns() + std::int64_t{delay_now_us} * 1000);
       if (garbage) {
         const auto& junk = kGarbage[tick % kGarbage.size()];
         send(junk);
       }
-      std::int64_t t_sent = monotonic_ns();
       if (!drop_telegram) {
         send({out.data(), size});
-        t_sent = monotonic_ns();
         if (duplicate) send({out.data(), size});
         if (reorder && previous_size > 0) send({previous.data(), previous_size});
       }
       std::swap(out, previous);
       previous_size = size;
 
-      // Collect replies until the next tick; only one with this cycle's IPOC counts.
-      bool in_time = false;
-      std::int64_t reply_ns = -1;
+      // Collect replies until the next tick, or while unanswered until the deadline (a cycle from
+      // the send, ReplyJudge); only the first with this cycle's IPOC counts.
       std::uint64_t stale = 0, bad = 0, repeated = 0;
       SimStopReason stop_reason = SimStopReason::none;
-      // A reply counts if the kernel received it before the next tick, even when this thread
-      // reads it later (without stamps: whatever is in the socket at the deadline).
+      // A reply counts by the kernel's receipt stamp, even when this thread reads it later
+      // (without stamps: by when it was read).
       const auto drain_replies = [&] {
         while (true) {
           std::int64_t arrival = -1;
           const ssize_t n = receive_stamped(fd, in, arrival);
           if (n < 0) break;
+          if (arrival < 0) arrival = monotonic_ns();
           if (drop_reply || empty) continue;
           const auto result = rsi::parse_sen({in.data(), static_cast<std::size_t>(n)}, config.names, reply);
           if (!result.ok()) {
@@ -292,7 +288,7 @@ struct SimRobot::Impl {
           } else {
             answered[answered_next++ % answered.size()] = reply.ipoc;
           }
-          if (reply.ipoc != ipoc || in_time || arrival >= next_deadline) {
+          if (empty || !judge.answers(reply.ipoc, arrival)) {
             ++stale;
             continue;
           }
@@ -300,8 +296,7 @@ struct SimRobot::Impl {
             stop_reason = SimStopReason::sentype_mismatch;
             continue;
           }
-          in_time = true;
-          if (arrival >= 0) reply_ns = arrival - t_sent;
+          judge.accept(arrival);
           rsi::Six next = correction;
           for (std::size_t k = 0; k < 6; ++k) {
             const double value = reply.has_cart_correction ? reply.cart_correction[k] : 0.0;
@@ -338,7 +333,8 @@ struct SimRobot::Impl {
         }
       };
       while (true) {
-        const std::int64_t remaining = next_deadline - monotonic_ns();
+        const std::int64_t window_end = empty ? next_deadline : judge.window_end_ns();
+        const std::int64_t remaining = window_end - monotonic_ns();
         if (remaining <= 0) break;
         pollfd pfd{fd, POLLIN, 0};
         const timespec timeout = to_timespec(remaining);
@@ -346,6 +342,9 @@ struct SimRobot::Impl {
       }
       drain_replies();
 
+      CycleVerdict verdict;
+      if (!empty) verdict = judge.close();
+      const bool in_time = verdict.in_time;
       if (!empty) {
         if (in_time) {
           delay = 0;
@@ -377,8 +376,16 @@ struct SimRobot::Impl {
             ++counters.good_replies;
           } else {
             ++counters.late_cycles;
-            ++(robot_late ? counters.late_robot_late : counters.late_robot_on_time);
+            ++(verdict.controller_late ? counters.late_robot_late : counters.late_robot_on_time);
           }
+          if (!verdict.in_time_by_next_tick) ++counters.late_by_next_tick;
+          if (verdict.controller_late) ++counters.telegrams_sent_late;
+          if (verdict.own_lateness_ns > cycle_ns) ++counters.tick_overruns;
+          counters.controller_late_ticks += verdict.missed_ticks;
+          counters.max_send_lateness_us =
+              std::max(counters.max_send_lateness_us, static_cast<double>(verdict.send_lateness_ns) / 1e3);
+          counters.max_own_lateness_us =
+              std::max(counters.max_own_lateness_us, static_cast<double>(verdict.own_lateness_ns) / 1e3);
         }
         ++counters.telegrams_sent;
         counters.stale_replies += stale;
@@ -386,11 +393,10 @@ struct SimRobot::Impl {
         counters.repeated_replies += repeated;
         counters.delay = delay;
         counters.max_delay = std::max(counters.max_delay, delay);
-        if (!empty && robot_late) ++counters.telegrams_sent_late;
-        counters.max_send_lateness_us = std::max(counters.max_send_lateness_us, static_cast<double>(send_lateness) / 1e3);
         tcp = actual;
         if (!empty && record.size() < record.capacity()) {
-          record.push_back({ipoc, in_time, delay, correction, to_six(setpoint), to_six(actual), send_lateness, reply_ns});
+          record.push_back({ipoc, in_time, delay, correction, to_six(setpoint), to_six(actual), verdict.send_lateness_ns,
+                            verdict.reply_ns, verdict.own_lateness_ns, verdict.in_time_by_next_tick, verdict.missed_ticks});
         }
       }
       if (stop_reason != SimStopReason::none) {

@@ -39,8 +39,9 @@ struct SimRobotConfig {
   // > 0: wake this long before each tick and spin to it, so that the simulated clock keeps
   // time like the real controller's even where waking a thread takes long (idle vCPUs).
   int spin_us = 0;
-  // A telegram leaving later than this after its tick is the simulated controller's own
-  // lateness (a real controller's clock is hard real time): a late reply to it is not the sensor's.
+  // A telegram leaving later than this after it could have is the simulated controller's own
+  // overrun (a real controller's clock is hard real time), counted apart; the sensor still gets a
+  // full cycle from the actual send to answer it (ReplyJudge).
   int on_time_tolerance_us = 500;
   rsi::RsiTelegramNames names;
 };
@@ -64,7 +65,10 @@ struct SimRobotCounters {
   std::uint64_t cycles = 0;        // ticks of the current session
   std::uint64_t telegrams_sent = 0;
   std::uint64_t good_replies = 0;
-  std::uint64_t late_cycles = 0;   // cycles without a matching reply before the next tick
+  // Cycles without a matching reply whose kernel receipt came within a cycle of the telegram's
+  // leaving (ReplyJudge): the sensor side's lates (driver or network). Delay, Timeout and HOLDON
+  // act on these.
+  std::uint64_t late_cycles = 0;
   std::uint64_t stale_replies = 0; // replies with another cycle's IPOC
   std::uint64_t bad_replies = 0;   // unparseable replies
   std::uint64_t repeated_replies = 0;  // a second reply to an IPOC already answered
@@ -72,13 +76,21 @@ struct SimRobotCounters {
   std::int64_t max_delay = 0;
   std::uint64_t clamped_cycles = 0;
   std::uint64_t sessions = 0;
-  std::uint64_t tick_overruns = 0; // robot thread woke after its next deadline
-  // Late cycles split by whose clock slipped. Replies are judged by the kernel's receipt stamp
-  // (SO_TIMESTAMPNS), so a reply that arrived after the tick is late even if read before it.
-  std::uint64_t late_robot_late = 0;     // the telegram left > on_time_tolerance_us after its tick
-  std::uint64_t late_robot_on_time = 0;  // the telegram left on time and still no reply in time
-  std::uint64_t telegrams_sent_late = 0; // ticks whose telegram left > on_time_tolerance_us late
-  double max_send_lateness_us = 0;
+  // The old rule, for comparison with the figures measured before the judgement above: cycles without
+  // a matching reply received before the next nominal tick (a telegram that left late had less
+  // than a cycle; after a stall of the controller's thread, none).
+  std::uint64_t late_by_next_tick = 0;
+  // The simulated controller's own overruns (a KR C4's clock does not have them): telegrams that
+  // left more than on_time_tolerance_us after they could have (the tick, or the end of the wait
+  // for the previous reply), and the ticks of its clock that passed meanwhile.
+  std::uint64_t telegrams_sent_late = 0;
+  std::uint64_t controller_late_ticks = 0;
+  std::uint64_t tick_overruns = 0;       // of the telegrams sent late, those more than a cycle late
+  // The sensor-side lates split by whether that telegram was one sent late (it still had a cycle).
+  std::uint64_t late_robot_late = 0;
+  std::uint64_t late_robot_on_time = 0;
+  double max_send_lateness_us = 0;  // after the nominal tick, waits for replies included
+  double max_own_lateness_us = 0;   // the controller's own share of it
   bool realtime_scheduling = false;      // SCHED_FIFO verified with pthread_getschedparam
   bool pinned = false;
   bool kernel_timestamps = false;
@@ -101,6 +113,9 @@ struct SimCycleRecord {
   rsi::Six actual{};      // TCP
   std::int64_t send_lateness_ns = 0;  // the telegram left this long after its tick
   std::int64_t reply_ns = -1;         // its reply's kernel receipt - the telegram's send; -1: none
+  std::int64_t own_lateness_ns = 0;   // of send_lateness_ns, the controller's own (not waiting for a reply)
+  bool reply_before_next_tick = false;  // the old rule's verdict
+  std::uint64_t controller_late_ticks = 0;  // ticks the controller's own stall before this telegram took
 };
 
 class SimRobot {

@@ -1,5 +1,5 @@
 pelletcell_test(NAME test_kuka_rsi LABEL unit
-  SOURCES test_telegram.cpp test_controller_config.cpp
+  SOURCES test_telegram.cpp test_controller_config.cpp test_reply_judge.cpp
   LIBS hal_kuka_rsi)
 pelletcell_test(NAME test_kuka_rsi_link LABEL integration TIMEOUT 300
   SOURCES test_link.cpp test_move.cpp test_scripted_robot.cpp
