@@ -4,6 +4,7 @@
 #include <thread>
 
 #include "core/common/error.h"
+#include "hal/llt_scanner/llt_profile_source.h"
 #include "hal/llt_scanner/profile_source_drivers.h"
 
 namespace pelletcell::scanner {
@@ -26,6 +27,9 @@ ProfileSourceSettings settings_from(const ScannerSpec& scanner) {
   settings.driver = scanner.driver;
   settings.address = scanner.address;
   settings.port = scanner.port;
+  settings.points_per_profile = scanner.points_per_profile;
+  settings.profile_rate_hz = scanner.profile_rate_hz;
+  settings.exposure_us = scanner.exposure_us;
   return settings;
 }
 
@@ -36,11 +40,7 @@ std::unique_ptr<ProfileSource> make_profile_source(const ProfileSourceSettings& 
   } else if (settings.driver == "replay") {
     source = make_replay_profile_source();
   } else if (settings.driver == "llt") {
-    // Not a stub pretending to work: the real sensor needs vendor code we do not have.
-    throw DeviceError(
-        "scanner driver 'llt' (a real Micro-Epsilon scanCONTROL) is not available in this build: "
-        "it needs Micro-Epsilon's scanCONTROL SDK (LLT library), which is not packaged for "
-        "Debian 12; use driver 'sim' (pelletcell-sim) or 'replay' (a recorded file)");
+    source = make_llt_profile_source(llt_settings_from(settings));
   } else {
     throw ConfigError("scanner.driver '" + settings.driver + "' is not one of: sim, replay, llt");
   }

@@ -1,6 +1,6 @@
 #pragma once
 // Where the daemon gets laser profiles from: pelletcell-sim's profile stream ("sim"), a recorded
-// file ("replay") or a real scanCONTROL ("llt", needs Micro-Epsilon's SDK: not available here).
+// file ("replay") or a real scanCONTROL over GigE Vision ("llt", Aravis: llt_profile_source.h).
 // A slow device: the sim source has its own thread (the replay source needs none); every method
 // is thread-safe; never call one from the RSI thread.
 #include <cstddef>
@@ -53,9 +53,13 @@ struct ProfileSourceSettings {
   // replay: false keeps the recorded host_receive_ns; true shifts them so that the first profile
   // is stamped at the monotonic time of start_acquisition() (intervals kept).
   bool replay_restamp = false;
+  // llt only (from the cell description; the sim and replay sources ignore them):
+  int points_per_profile = 1280;
+  double profile_rate_hz = 500;
+  double exposure_us = 500;
 };
 
-// driver/address/port from the cell description; the rest default.
+// driver/address/port (and the llt sensor settings) from the cell description; the rest default.
 ProfileSourceSettings settings_from(const ScannerSpec& scanner);
 
 class ProfileSource {
@@ -70,8 +74,8 @@ class ProfileSource {
   virtual ScannerStatus status() const = 0;
 };
 
-// A configured source for settings.driver: "sim" | "replay"; "llt" throws DeviceError (the
-// vendor SDK is missing); anything else ConfigError.
+// A configured source for settings.driver: "sim" | "replay" | "llt" (DeviceError when the build
+// has no Aravis); anything else ConfigError.
 std::unique_ptr<ProfileSource> make_profile_source(const ProfileSourceSettings& settings);
 
 // Polls status() until it reports `state` (true) or `timeout_ms` passes (false).

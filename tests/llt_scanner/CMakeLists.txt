@@ -1,5 +1,5 @@
 pelletcell_test(NAME test_llt_scanner LABEL unit
-  SOURCES test_wire_format.cpp test_recording.cpp test_llt_buffer.cpp test_llt_corpus.cpp
+  SOURCES test_wire_format.cpp test_recording.cpp test_llt_buffer.cpp test_llt_corpus.cpp test_llt_settings.cpp
   LIBS hal_llt_scanner)
 if(TARGET sim_scanner_stream)
   pelletcell_test(NAME test_profile_stream LABEL integration TIMEOUT 120

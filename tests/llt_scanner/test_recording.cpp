@@ -7,6 +7,7 @@
 
 #include "core/common/error.h"
 #include "hal/llt_scanner/profile_recording.h"
+#include "hal/llt_scanner/llt_profile_source.h"
 #include "hal/llt_scanner/profile_source.h"
 #include "hal/llt_scanner/profile_stream.h"
 #include "hal/llt_scanner/socket_util.h"
@@ -165,8 +166,13 @@ TEST_CASE("the replay source refuses bad settings and bad files", "[replay]") {
 TEST_CASE("driver selection", "[source]") {
   ProfileSourceSettings settings;
   settings.driver = "llt";
-  CHECK_THROWS_AS(make_profile_source(settings), DeviceError);
-  CHECK_THROWS_WITH(make_profile_source(settings), Catch::Contains("SDK") && Catch::Contains("not available"));
+  if (llt_driver_available()) {
+    CHECK_THROWS_WITH(make_profile_source(settings), Catch::Contains("scanner.address is empty"));  // ConfigError
+    CHECK_THROWS_AS(make_profile_source(settings), ConfigError);
+  } else {
+    CHECK_THROWS_AS(make_profile_source(settings), DeviceError);
+    CHECK_THROWS_WITH(make_profile_source(settings), Catch::Contains("built without Aravis"));
+  }
   settings.driver = "gige";
   CHECK_THROWS_AS(make_profile_source(settings), ConfigError);
   settings.driver = "sim";
