@@ -12,3 +12,11 @@ if(TARGET sim_scanner_stream AND TARGET pelletctl)
     LIBS hal_llt_scanner sim_scanner_stream nlohmann_json::nlohmann_json)
   add_dependencies(test_scan_record_cli pelletctl)
 endif()
+if(PELLETCELL_WITH_ARAVIS)
+  # The llt driver against Aravis's fake GigE Vision camera on 127.0.0.1 (GVCP port 3956: one at
+  # a time on the machine, see tests/support/fake_gige_camera.h).
+  pelletcell_test(NAME test_llt_aravis LABEL integration TIMEOUT 300
+    SOURCES test_llt_aravis.cpp
+    LIBS hal_llt_scanner PkgConfig::ARAVIS)
+  set_tests_properties(test_llt_aravis PROPERTIES RESOURCE_LOCK fake_gige)
+endif()
