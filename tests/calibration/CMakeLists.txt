@@ -2,3 +2,10 @@ pelletcell_test(NAME test_calibration LABEL unit
   SOURCES test_sphere_solver.cpp test_sphere_sim.cpp test_sphere_sim_calibration.cpp
     test_sphere_session_json.cpp
   LIBS core_calibration sim_calibration)
+# Runs the built pelletctl: the calibrate-scanner command-line contract.
+pelletcell_test(NAME test_calibrate_cli LABEL integration
+  SOURCES test_calibrate_cli.cpp
+  LIBS core_calibration core_geometry yaml-cpp nlohmann_json::nlohmann_json)
+if(TARGET pelletctl)
+  add_dependencies(test_calibrate_cli pelletctl)
+endif()
