@@ -51,7 +51,7 @@ LltSettings fake_llt() {
   llt.registers.trigger = kTriggerReg;
   llt.registers.laser_power = 0;
   llt.registers.heartbeat_timeout = 0;
-  llt.packet_size = 1400;
+  llt.packet_size = 1000;
   return llt;
 }
 
@@ -145,6 +145,8 @@ TEST_CASE("llt over Aravis: connect by address, configure, stream the fake's ima
   CHECK(fake_register(fake, ARV_FAKE_CAMERA_REGISTER_WIDTH) == kWidthPx);
   CHECK(fake_register(fake, ARV_FAKE_CAMERA_REGISTER_HEIGHT) == kRows);
   CHECK(fake_register(fake, ARV_FAKE_CAMERA_REGISTER_PIXEL_FORMAT) == ARV_PIXEL_FORMAT_MONO_16);
+  // GigE Vision bootstrap SCPS0 (stream channel 0 packet size): low 16 bits, GevSCPSPacketSize.
+  CHECK((fake_register(fake, 0x0d04) & 0xFFFFu) == 1000);
   const LltStatistics at_connect = source->statistics();
   CHECK(at_connect.payload_bytes == kWidthPx * 2 * kRows);
   CHECK_THAT(at_connect.device, Contains("LLTTEST1"));
