@@ -57,6 +57,7 @@ robot:
   link_lost_cycles: 50           # 200 ms: rides out the ~100 ms vCPU stalls of shared VMs, well inside Timeout
   rsi_timeout_cycles: 100
   corrections: absolute         # absolute or relative
+  rsi_standby_reply: false      # see docs/rsi.md "Standby reply" and the figures in docs/BENCHMARKS.md
   max_speed_mm_s: 250
   max_accel_mm_s2: 1000
   max_jerk_mm_s3: 10000

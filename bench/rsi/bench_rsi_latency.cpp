@@ -2,7 +2,7 @@
 // UDP, first on a quiet machine (baseline) and then while child processes load every CPU.
 //   bench_rsi_latency [--cycles N] [--baseline-cycles N] [--load-processes N] [--no-realtime]
 //                     [--driver-cpu N] [--robot-cpu N] [--spin-us N] [--robot-spin-us N] [--compare]
-//                     [--show-late N]
+//                     [--show-late N] [--standby]
 // --compare runs the loaded case four times: nothing pinned, driver and robot pinned to
 // different CPUs, + the driver spinning before the due telegram, + the simulated controller
 // spinning before its tick. A cycle is late when no reply with its IPOC reached the simulated
@@ -11,6 +11,8 @@
 // The simulated controller's own stalls (a KR C4's clock has none) are counted apart: telegrams
 // it sent late and the ticks those stalls took. The old count (no reply before the next nominal
 // tick, which after a stall of the controller's thread no reply could make) is printed beside.
+// --standby: the driver's standby reply on (RsiDriverSettings::standby_reply; pinned to the
+// CPU the driver is not pinned to, unpinned when the driver is not) in every run.
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -36,6 +38,7 @@ struct Options {
   bool realtime = true;
   int driver_cpu = -1, robot_cpu = -1, spin_us = 0, robot_spin_us = 0;
   bool compare = false;
+  bool standby = false;
   int show_late = 10;
 };
 
@@ -106,6 +109,8 @@ Row run(const std::string& name, std::uint64_t cycles, const Options& options, c
   settings.realtime = options.realtime;
   settings.cpu = variant.driver_cpu;
   settings.spin_us = variant.spin_us;
+  settings.standby_reply = options.standby;
+  if (variant.driver_cpu >= 0) settings.standby_cpu = variant.driver_cpu == 0 ? 1 : 0;
   settings.cycle_log_size = cycles + 1000;  // keep every cycle for the attribution below
   rsi::RsiDriver driver;
   driver.configure(settings);
@@ -154,6 +159,7 @@ std::string setup_text(const Row& r) {
   std::string s = r.driver.realtime_scheduling ? "FIFO" : "normal";
   if (r.driver.memory_locked) s += "+mlock";
   if (r.driver.pinned) s += "+pin";
+  if (r.driver.standby_running) s += "+standby";
   s += " / ";
   s += r.robot.realtime_scheduling ? "FIFO" : "normal";
   if (r.robot.pinned) s += "+pin";
@@ -169,16 +175,16 @@ void print_table(const std::vector<Row>& rows) {
               "of it in driver-thread stalls >= 20 ms (stalls) | old rule: late (no reply before the next tick) | old per 10k | "
               "sim controller: telegrams sent late by its own stall | ticks those stalls took | its max own lateness ms | "
               "RSITimeouts | reply p50 us | p99 us | p99.9 us | max us | wake-up p99.9 us | wake-up max us | "
-              "round trip at robot p99.9 us | max us | RT-thread page faults |\n");
+              "round trip at robot p99.9 us | max us | RT-thread page faults | standby replies |\n");
   std::printf("| --- | --- |");
-  for (int i = 0; i < 19; ++i) std::printf(" ---: |");
+  for (int i = 0; i < 20; ++i) std::printf(" ---: |");
   std::printf("\n");
   for (const auto& r : rows) {
     const auto& c = r.robot;
     const auto& l = r.driver.reply_latency;
     const auto& w = r.driver.wakeup_latency;
     std::printf("| %s | %s | %llu | %llu | %.2f | %llu (%llu) | %llu | %.2f | %llu | %llu | %.1f | %d | %.0f | %.0f | %.0f | %.0f | "
-                "%.0f | %.0f | %.0f | %.0f | %llu |\n",
+                "%.0f | %.0f | %.0f | %.0f | %llu | %llu |\n",
                 r.name.c_str(), setup_text(r).c_str(), static_cast<unsigned long long>(c.cycles),
                 static_cast<unsigned long long>(c.late_cycles), per_10k(c.late_cycles, c.cycles),
                 static_cast<unsigned long long>(r.driver_late_in_stalls), static_cast<unsigned long long>(r.driver_stalls),
@@ -186,7 +192,8 @@ void print_table(const std::vector<Row>& rows) {
                 static_cast<unsigned long long>(c.telegrams_sent_late), static_cast<unsigned long long>(c.controller_late_ticks),
                 c.max_own_lateness_us / 1e3, c.stop_reason == sim::SimStopReason::rsi_timeout ? 1 : 0, l.p50_us, l.p99_us,
                 l.p999_us, l.max_us, w.p999_us, w.max_us, r.round_trip_p999_us, r.round_trip_max_us,
-                static_cast<unsigned long long>(r.driver.counters.page_faults));
+                static_cast<unsigned long long>(r.driver.counters.page_faults),
+                static_cast<unsigned long long>(r.driver.counters.standby_replies));
   }
 }
 
@@ -205,6 +212,7 @@ bool parse(int argc, char** argv, Options& o) {
       else if (arg == "--show-late" && has_value) o.show_late = std::stoi(argv[++i]);
       else if (arg == "--no-realtime") o.realtime = false;
       else if (arg == "--compare") o.compare = true;
+      else if (arg == "--standby") o.standby = true;
       else return false;
     } catch (const std::exception&) {
       return false;
@@ -221,7 +229,7 @@ int main(int argc, char** argv) {
     std::fprintf(stderr,
                  "usage: bench_rsi_latency [--cycles N] [--baseline-cycles N] [--load-processes N] [--no-realtime]\n"
                  "                         [--driver-cpu N] [--robot-cpu N] [--spin-us N] [--robot-spin-us N]\n"
-                 "                         [--compare] [--show-late N]\n");
+                 "                         [--compare] [--show-late N] [--standby]\n");
     return 2;
   }
   const Variant configured{"", options.driver_cpu, options.robot_cpu, options.spin_us, options.robot_spin_us};

@@ -86,6 +86,7 @@ struct RobotSpec {
   int link_lost_cycles = 25;           // no telegram for this many cycles -> link lost
   int rsi_timeout_cycles = 100;        // controller-side Timeout of the ETHERNET object
   bool absolute_corrections = true;    // #ABSOLUTE (true) or #RELATIVE
+  bool rsi_standby_reply = false;      // a standby thread answers for a stopped RSI thread (docs/rsi.md)
   double max_speed_mm_s = 250;
   double max_accel_mm_s2 = 1000;
   double max_jerk_mm_s3 = 10000;

@@ -155,7 +155,8 @@ RobotSpec read_robot(MapReader& root) {
       {"rsi_listen_address", "rsi_port", "sentype", "cycle_ms", "link_lost_cycles",
        "rsi_timeout_cycles", "corrections", "max_speed_mm_s", "max_accel_mm_s2", "max_jerk_mm_s3",
        "max_angular_speed_deg_s", "max_angular_accel_deg_s2", "max_angular_jerk_deg_s3", "max_step",
-       "max_correction", "max_correction_angle", "workspace", "home", "rsi_start", "telegram"});
+       "max_correction", "max_correction_angle", "workspace", "home", "rsi_start", "telegram",
+       "rsi_standby_reply"});
   RobotSpec out;
   out.rsi_listen_address = section.text("rsi_listen_address");
   out.rsi_port = read_port(section, "rsi_port");
@@ -164,6 +165,7 @@ RobotSpec read_robot(MapReader& root) {
   out.link_lost_cycles = section.integer("link_lost_cycles", 1, 100000);
   out.rsi_timeout_cycles = section.integer("rsi_timeout_cycles", 1, 100000);
   out.absolute_corrections = section.choice("corrections", {"absolute", "relative"}) == "absolute";
+  out.rsi_standby_reply = section.boolean("rsi_standby_reply");
   out.max_speed_mm_s = section.number("max_speed_mm_s", positive_up_to(10000));
   out.max_accel_mm_s2 = section.number("max_accel_mm_s2", positive_up_to(100000));
   out.max_jerk_mm_s3 = section.number("max_jerk_mm_s3", positive_up_to(10000000));

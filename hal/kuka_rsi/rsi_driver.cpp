@@ -46,6 +46,7 @@ RsiDriverSettings settings_from(const RobotSpec& robot) {
   s.rsi_timeout_cycles = robot.rsi_timeout_cycles;
   s.format.sentype = robot.sentype;
   s.hold_while_late = robot.absolute_corrections;
+  s.standby_reply = robot.rsi_standby_reply;
   s.names = telegram_names_from(robot.telegram);
   return s;
 }
@@ -96,6 +97,16 @@ void RsiDriver::configure(const RsiDriverSettings& settings) {
   if (settings.spin_us < 0 || settings.spin_us * 2 >= settings.cycle_ms * 1000) {
     throw ConfigError("rsi: spin_us must be >= 0 and below half the cycle, got " + std::to_string(settings.spin_us));
   }
+  if (settings.standby_reply) {
+    if (settings.standby_after_us <= 0 || settings.standby_after_us >= settings.cycle_ms * 1000) {
+      throw ConfigError("rsi: standby_after_us must be > 0 and below the cycle, got " +
+                        std::to_string(settings.standby_after_us));
+    }
+    if (settings.standby_cpu >= 0 && settings.standby_cpu == settings.cpu) {
+      throw ConfigError("rsi: the standby thread must not share the RSI thread's CPU " + std::to_string(settings.cpu) +
+                        ": a stop of that CPU would stop both");
+    }
+  }
   impl_->close_socket();
   impl_->settings = settings;
 
@@ -142,12 +153,20 @@ void RsiDriver::activate(RsiCycleHandler* handler) {
   // mlockall faults in every mapped page and can take long on a loaded machine: the robot must
   // not be answered by a thread that is still setting up, so activation waits for it.
   for (int i = 0; i < 10000 && !impl_->thread_ready.load(); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  if (impl_->settings.standby_reply) {
+    impl_->standby_ready.store(false);
+    impl_->standby_thread = std::thread([this] { impl_->standby_loop(); });
+    for (int i = 0; i < 10000 && !impl_->standby_ready.load(); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
   impl_->monitor_thread = std::thread([this] { impl_->monitor_loop(); });
 }
 
 void RsiDriver::deactivate() {
   if (!impl_->running.exchange(false)) return;
   if (impl_->rsi_thread.joinable()) impl_->rsi_thread.join();
+  if (impl_->standby_thread.joinable()) impl_->standby_thread.join();
+  impl_->standby_ready.store(false);
+  impl_->pending_slot = -1;
   if (impl_->monitor_thread.joinable()) impl_->monitor_thread.join();
   if (impl_->state.load() != RsiState::faulted) impl_->state.store(RsiState::inactive);
 }
@@ -192,6 +211,8 @@ bool RsiDriver::push_command(const RsiCommand& command) {
   return impl_->commands && impl_->commands->push(command);
 }
 
+void RsiDriver::stall_rsi_thread_for_test(int ms) { impl_->test_stall_ms.store(ms); }
+
 std::size_t RsiDriver::queued_commands() const { return impl_->commands ? impl_->commands->size() : 0; }
 
 RsiStatus RsiDriver::status() const {
@@ -221,6 +242,8 @@ RsiStatus RsiDriver::status() const {
   c.page_faults = d.page_faults.get();
   c.spin_hits = d.spin_hits.get();
   c.spin_misses = d.spin_misses.get();
+  c.standby_replies = d.standby_replies.get();
+  c.standby_refused = d.standby_refused.get();
   if (const auto n = d.interval_count.get(); n > 0) {
     c.interval_min_ms = static_cast<double>(d.interval_min_ns.load()) / 1e6;
     c.interval_max_ms = static_cast<double>(d.interval_max_ns.load()) / 1e6;
@@ -232,6 +255,8 @@ RsiStatus RsiDriver::status() const {
   s.pinned = d.settings.cpu >= 0 && d.thread_ready.load() && d.affinity_errno.load() == 0;
   s.realtime_scheduling = d.realtime_ok.load();
   s.memory_locked = d.memory_locked.load();
+  s.standby_running = d.standby_ready.load();
+  s.standby_realtime = d.standby_realtime_ok.load();
   for (std::size_t k = 0; k < 6; ++k) s.last_actual_pose[k] = d.last_pose[k].load();
   s.last_ipoc = d.last_ipoc.load();
   return s;

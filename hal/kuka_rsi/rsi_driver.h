@@ -44,6 +44,16 @@ struct RsiDriverSettings {
   // that reply's correction instead of asking the handler for the next one (see RsiCycleHandler).
   // settings_from() sets it from robot.absolute_corrections; #RELATIVE increments are not held.
   bool hold_while_late = true;
+  // A standby thread (SCHED_FIFO like the RSI thread, pinned to standby_cpu) answers a telegram
+  // that is still unread in the socket standby_after_us after its receipt - the RSI thread is not
+  // running (this VM stops single vCPUs for ~100 ms) - with the last correction again (a hold,
+  // Stop as last sent) instead of letting the robot count a late reply. It never starts a
+  // session and never calls the handler. docs/rsi.md "Standby reply". settings_from():
+  // robot.rsi_standby_reply.
+  bool standby_reply = false;
+  int standby_cpu = -1;         // -1: no pinning (pin it to another CPU than `cpu`)
+  int standby_after_us = 2000;  // > 0 and below the cycle
+  void (*on_standby_thread_start)() = nullptr;  // test probe, called once on the standby thread
   std::size_t pose_history_size = 8192;  // ~33 s at 4 ms
   std::size_t cycle_log_size = 512;
   std::size_t command_queue_size = 4096;
@@ -112,6 +122,8 @@ struct RsiCounters {
   std::uint64_t page_faults = 0;       // of the RSI thread since its set-up (minor + major)
   std::uint64_t spin_hits = 0;         // spin_us > 0: the telegram arrived while spinning
   std::uint64_t spin_misses = 0;       // spin window over without a telegram
+  std::uint64_t standby_replies = 0;   // answered by the standby thread (a hold), of `replies`
+  std::uint64_t standby_refused = 0;   // left to the RSI thread by the standby (a new session)
   double interval_min_ms = 0, interval_max_ms = 0, interval_mean_ms = 0;
 };
 
@@ -126,6 +138,8 @@ struct RsiStatus {
   bool realtime_scheduling = false;  // SCHED_FIFO verified with pthread_getschedparam
   bool memory_locked = false;
   bool pinned = false;            // settings.cpu >= 0 and the affinity took
+  bool standby_running = false;   // settings.standby_reply and its thread is set up
+  bool standby_realtime = false;  // the standby thread's SCHED_FIFO verified
   Six last_actual_pose{};
   std::uint64_t last_ipoc = 0;
 };
@@ -138,7 +152,8 @@ struct CycleLogEntry {
   std::int64_t delay;
   double cart_correction[6];
   std::int64_t wakeup_ns = 0;  // kernel receipt -> read by the RSI thread
-  bool held = false;           // the previous correction resent (hold_while_late)
+  bool held = false;           // the previous correction resent (hold_while_late, or standby)
+  bool standby = false;        // answered by the standby thread
 };
 
 class RsiDriver {
@@ -168,6 +183,10 @@ class RsiDriver {
   // the last command is held. Single producer. False when the queue is full.
   bool push_command(const RsiCommand& command);
   std::size_t queued_commands() const;
+
+  // Test hook: the RSI thread sleeps this long once, at the top of its next loop iteration, as
+  // if its CPU had been stopped (tests of the standby reply).
+  void stall_rsi_thread_for_test(int ms);
 
  private:
   struct Impl;

@@ -45,7 +45,7 @@ struct RsiDriver::Impl {
   LatencyHistogram latency;         // kernel receipt -> sendto returned
   LatencyHistogram wakeup_latency;  // kernel receipt -> the datagram in our hands
 
-  std::thread rsi_thread, monitor_thread;
+  std::thread rsi_thread, monitor_thread, standby_thread;
   std::atomic<bool> running{false};
   std::atomic<bool> thread_ready{false};
   std::atomic<RsiState> state{RsiState::unconfigured};
@@ -60,7 +60,7 @@ struct RsiDriver::Impl {
   // Written by the RSI thread only.
   Counter datagrams, replies, stale_skipped, duplicates, reordered, garbage, without_ipoc,
       ipoc_gaps, late_replies, held_cycles, sessions, link_losses, interval_warnings, overruns, send_errors,
-      command_underruns, page_faults, spin_hits, spin_misses;
+      command_underruns, page_faults, spin_hits, spin_misses, standby_replies, standby_refused;
   std::atomic<std::int64_t> max_delay{0};
   std::atomic<std::uint64_t> last_ipoc{0};
   std::atomic<std::uint64_t> current_session{0};
@@ -68,7 +68,22 @@ struct RsiDriver::Impl {
   Counter interval_count;
   std::array<std::atomic<double>, 6> last_pose{};
 
-  // RSI thread private.
+  // Who reads the socket and answers: the RSI thread, or the standby thread while the RSI thread
+  // is not running (rsi_standby.cpp). A try-lock between these two real-time threads, never
+  // waited on: everything below, the telegram slots and buffers above, the counters, the pose
+  // history and the cycle log are only touched by its holder, so each keeps a single writer at
+  // a time and the release/acquire of this atomic orders them.
+  enum Owner : int { kFree = 0, kRsiThread = 1, kStandby = 2 };
+  std::atomic<int> socket_owner{kFree};
+  bool acquire_socket(Owner who) {
+    int expected = kFree;
+    return socket_owner.compare_exchange_strong(expected, who, std::memory_order_acquire);
+  }
+  void release_socket() { socket_owner.store(kFree, std::memory_order_release); }
+  std::atomic<bool> standby_ready{false}, standby_realtime_ok{false};
+  std::atomic<int> test_stall_ms{0};
+
+  // Held by the socket's owner (above).
   bool have_last = false;
   std::uint64_t last_ipoc_local = 0;
   std::int64_t last_rx_ns = 0;
@@ -77,14 +92,19 @@ struct RsiDriver::Impl {
   std::uint64_t cycle_in_session = 0;
   std::int64_t faults_at_start = 0;  // the thread's page faults when set-up was done
   RsiCommand command{};
+  int pending_slot = -1;  // a telegram the standby read but left to the RSI thread (a new session)
+  // RSI thread only: for the spin's due time, copied while it owned the socket.
+  bool spin_have_last = false;
+  std::int64_t spin_last_rx_ns = 0;
 
   // rsi_thread.cpp
   void rsi_loop();
   void setup_realtime();
   bool wait_for_telegram(std::int64_t link_lost_ns);
-  bool drain_and_answer();
+  bool drain_and_answer(bool standby);
   bool receive(int slot, std::size_t& size, std::int64_t& t_rx, std::int64_t& wakeup_ns);
-  void answer(const RobTelegram& telegram, std::int64_t t_rx, std::int64_t wakeup_ns, const sockaddr_in& source);
+  bool answer(const RobTelegram& telegram, std::int64_t t_rx, std::int64_t wakeup_ns, const sockaddr_in& source,
+              bool standby);
   void record_superseded(const RobTelegram& telegram, std::int64_t t_rx);
   bool robot_holds(const RobTelegram& telegram, bool new_session) const;
   void record_interval(std::int64_t interval, std::int64_t cycle_ns);
@@ -92,6 +112,10 @@ struct RsiDriver::Impl {
   void enter_fault(RsiFault f, const char* detail);
   void count_page_faults();
   void reset_statistics_now();
+
+  // rsi_standby.cpp
+  void standby_loop();
+  std::int64_t peek_oldest_receipt();
 
   // rsi_monitor.cpp
   void monitor_loop();

@@ -58,14 +58,27 @@ void RsiDriver::Impl::rsi_loop() {
   const std::int64_t link_lost_ns =
       static_cast<std::int64_t>(settings.link_lost_cycles) * settings.cycle_ms * 1'000'000;
   while (running.load(std::memory_order_relaxed)) {
+    if (const int ms = test_stall_ms.exchange(0, std::memory_order_relaxed); ms > 0) {
+      const timespec pause = to_timespec(std::int64_t{ms} * 1'000'000);
+      nanosleep(&pause, nullptr);
+    }
+    const bool ready = wait_for_telegram(link_lost_ns);
+    if (!acquire_socket(kRsiThread)) {  // the standby is answering for us: a few tens of us
+      const timespec pause = to_timespec(50'000);
+      nanosleep(&pause, nullptr);
+      continue;
+    }
     if (acknowledge_requested.exchange(false) && state.load() == RsiState::faulted) {
       fault.store(RsiFault::none);
       have_last = false;
       state.store(RsiState::waiting_for_robot);
     }
     if (reset_requested.exchange(false)) reset_statistics_now();
-    if (wait_for_telegram(link_lost_ns) && drain_and_answer()) count_page_faults();
+    if ((ready || pending_slot >= 0) && drain_and_answer(false)) count_page_faults();
     check_link(monotonic_ns(), link_lost_ns);
+    spin_have_last = have_last;
+    spin_last_rx_ns = last_rx_ns;
+    release_socket();
   }
 }
 
@@ -100,8 +113,8 @@ void RsiDriver::Impl::setup_realtime() {
 bool RsiDriver::Impl::wait_for_telegram(std::int64_t link_lost_ns) {
   pollfd pfd{fd, POLLIN, 0};
   const std::int64_t spin_ns = std::int64_t{settings.spin_us} * 1000;
-  if (spin_ns > 0 && have_last && state.load(std::memory_order_relaxed) == RsiState::active) {
-    const std::int64_t due = last_rx_ns + std::int64_t{settings.cycle_ms} * 1'000'000;
+  if (spin_ns > 0 && spin_have_last && state.load(std::memory_order_relaxed) == RsiState::active) {
+    const std::int64_t due = spin_last_rx_ns + std::int64_t{settings.cycle_ms} * 1'000'000;
     const std::int64_t sleep_ns = due - spin_ns - monotonic_ns();
     if (sleep_ns > 0 && sleep_ns < link_lost_ns) {
       const timespec timeout = to_timespec(sleep_ns);
@@ -160,10 +173,12 @@ bool RsiDriver::Impl::receive(int slot, std::size_t& size, std::int64_t& t_rx, s
 }
 
 // Reads every queued datagram and answers only the newest valid one: answering a stale
-// telegram would make every following reply late. True when one was answered.
-bool RsiDriver::Impl::drain_and_answer() {
-  int newest = -1;
-  int slot = 0;
+// telegram would make every following reply late. True when one was answered. A telegram the
+// standby read but would not answer (pending_slot) is the first candidate.
+bool RsiDriver::Impl::drain_and_answer(bool standby) {
+  int newest = pending_slot;
+  pending_slot = -1;
+  int slot = newest >= 0 ? newest ^ 1 : 0;
   std::size_t size = 0;
   std::int64_t t_rx = 0, wakeup_ns = 0;
   while (receive(slot, size, t_rx, wakeup_ns)) {
@@ -194,7 +209,10 @@ bool RsiDriver::Impl::drain_and_answer() {
   }
   if (newest < 0) return false;
   const auto k = static_cast<std::size_t>(newest);
-  answer(telegrams[k], receive_times[k], receive_wakeups[k], sources[k]);
+  if (!answer(telegrams[k], receive_times[k], receive_wakeups[k], sources[k], standby)) {
+    pending_slot = newest;
+    return false;
+  }
   return true;
 }
 
@@ -206,21 +224,22 @@ void RsiDriver::Impl::record_superseded(const RobTelegram& telegram, std::int64_
   poses->push(t_rx, telegram.actual_pose);
 }
 
-void RsiDriver::Impl::answer(const RobTelegram& telegram, std::int64_t t_rx, std::int64_t wakeup_ns,
-                             const sockaddr_in& source) {
+// False only for the standby: it leaves a new session (or a link coming back) to the RSI thread.
+bool RsiDriver::Impl::answer(const RobTelegram& telegram, std::int64_t t_rx, std::int64_t wakeup_ns,
+                             const sockaddr_in& source, bool standby) {
   const RsiState current = state.load(std::memory_order_relaxed);
   const std::int64_t cycle_ns = static_cast<std::int64_t>(settings.cycle_ms) * 1'000'000;
   bool new_session = !have_last || current == RsiState::waiting_for_robot;
   if (have_last && !new_session) {
     if (telegram.ipoc == last_ipoc_local) {
       duplicates.add();
-      return;
+      return true;
     }
     if (telegram.ipoc < last_ipoc_local) {
       if (current != RsiState::link_lost &&
           last_ipoc_local - telegram.ipoc <= static_cast<std::uint64_t>(settings.reorder_window_ms)) {
         reordered.add();
-        return;
+        return true;
       }
       new_session = true;  // IPOC jumped back: the controller started a new RSI session
     } else {
@@ -233,6 +252,10 @@ void RsiDriver::Impl::answer(const RobTelegram& telegram, std::int64_t t_rx, std
         ipoc_gaps.add(step_ms / static_cast<std::uint64_t>(settings.cycle_ms) - 1);
       }
     }
+  }
+  if (standby && (new_session || current == RsiState::link_lost)) {
+    standby_refused.add();
+    return false;
   }
   if (new_session) {
     sessions.add();
@@ -256,9 +279,15 @@ void RsiDriver::Impl::answer(const RobTelegram& telegram, std::int64_t t_rx, std
   }
 
   const RsiCycle cycle{telegram, t_rx, current_session.load(std::memory_order_relaxed), cycle_in_session};
-  const bool held = current != RsiState::faulted && robot_holds(telegram, new_session);
+  // The standby resends the command last sent, as is: it cannot have read this telegram while
+  // the RSI thread was between reading one and sending its reply (socket_owner), so the robot
+  // never gets an older correction than the RSI thread's last one. No handler call off the RSI
+  // thread; a trajectory clocked by on_cycle() pauses for the standby's cycles, as for a hold.
+  const bool held = current != RsiState::faulted && (standby || robot_holds(telegram, new_session));
   if (current == RsiState::faulted) {
     command.stop = true;  // keep the last correction (no jump) and ask the robot to stop
+  } else if (standby) {
+    // the command last sent goes out as is
   } else if (held) {
     // The robot did not take the last correction: send it again, whatever the handler would.
     const Six cart = command.cart_correction, axis = command.axis_correction;
@@ -272,6 +301,7 @@ void RsiDriver::Impl::answer(const RobTelegram& telegram, std::int64_t t_rx, std
     if (cycle_in_session > 0) command_underruns.add();
   }
   if (command.fault && current != RsiState::faulted) enter_fault(RsiFault::handler, command.fault);
+  if (standby) standby_replies.add();
 
   SenFields fields;
   fields.cart_correction = command.cart_correction;
@@ -289,7 +319,7 @@ void RsiDriver::Impl::answer(const RobTelegram& telegram, std::int64_t t_rx, std
   latency.add(latency_ns);
   if (static_cast<double>(latency_ns) > settings.overrun_us * 1000.0) overruns.add();
 
-  CycleLogEntry entry{telegram.ipoc, t_rx, latency_ns, telegram.delay, {}, wakeup_ns, held};
+  CycleLogEntry entry{telegram.ipoc, t_rx, latency_ns, telegram.delay, {}, wakeup_ns, held, standby};
   std::copy(command.cart_correction.begin(), command.cart_correction.end(), entry.cart_correction);
   cycle_log->push(entry);
 
@@ -299,6 +329,7 @@ void RsiDriver::Impl::answer(const RobTelegram& telegram, std::int64_t t_rx, std
   last_rx_ns = t_rx;
   answered_delay = telegram.has_delay ? telegram.delay : 0;
   ++cycle_in_session;
+  return true;
 }
 
 // Whether the robot still applies an older correction than our last reply. Delay counts

@@ -46,7 +46,7 @@ struct Robot {
   std::uint16_t port;
   std::string sentype;
   int cycle, link_lost, timeout;
-  bool absolute;
+  bool absolute, standby;
   double speed, accel, jerk, angular_speed, angular_accel, angular_jerk, step, correction,
       correction_angle;
   WorkspaceBox workspace;

@@ -71,3 +71,35 @@ TEST_CASE("the RSI cycle allocates nothing in steady state, faults included") {
   robot.stop();
   driver.deactivate();
 }
+
+TEST_CASE("the standby's replies allocate nothing, nor the RSI thread's around them") {
+  MarkingHandler handler;
+  RsiDriver driver;
+  auto settings = driver_settings();
+  settings.standby_reply = true;
+  settings.on_standby_thread_start = [] { alloc_count::marked_thread = true; };
+  driver.configure(settings);
+  SimRobot robot(robot_config(driver.bound_port()));
+  driver.activate(&handler);
+  REQUIRE(driver.status().standby_running);
+  robot.start();
+  REQUIRE(wait_cycles(robot, 300));
+
+  alloc_count::allocations = 0;
+  alloc_count::counting = true;
+  const auto before = driver.status().counters;
+  robot.inject(SimFault::garbage, 20);
+  robot.inject(SimFault::duplicate, 20);
+  for (int i = 0; i < 4; ++i) {  // the standby stands in for the stopped RSI thread 4 times
+    driver.stall_rsi_thread_for_test(20);
+    REQUIRE(wait_cycles(robot, 50));
+  }
+  alloc_count::counting = false;
+
+  const auto after = driver.status().counters;
+  CHECK(after.standby_replies - before.standby_replies >= 8);
+  CHECK(after.garbage >= 20);
+  CHECK(alloc_count::allocations.load() == 0);
+  robot.stop();
+  driver.deactivate();
+}

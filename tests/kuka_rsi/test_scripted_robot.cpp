@@ -12,6 +12,7 @@
 #include <catch2/catch.hpp>
 #include <optional>
 
+#include "core/common/error.h"
 #include "tests/kuka_rsi/rsi_test_support.h"
 
 using namespace rsi_test;
@@ -87,11 +88,12 @@ class SteppingHandler : public RsiCycleHandler {
 };
 
 struct Rig {
-  explicit Rig(bool hold_while_late = true) {
+  explicit Rig(bool hold_while_late = true, bool standby_reply = false) {
     auto settings = driver_settings();
     settings.realtime = false;
     settings.link_lost_cycles = 1000;  // the script runs at its own pace
     settings.hold_while_late = hold_while_late;
+    settings.standby_reply = standby_reply;
     driver.configure(settings);
     driver.activate(&handler);
     robot = std::make_unique<ScriptedRobot>(driver.bound_port());
@@ -243,4 +245,86 @@ TEST_CASE("telegrams superseded in the socket after a stall still go into the po
     if (i > 0) CHECK(window[i].t_ns > window[i - 1].t_ns);
   }
   driver.deactivate();
+}
+
+namespace {
+struct StandbyRig : Rig {
+  StandbyRig() : Rig(true, true) {}
+  // Stops the RSI thread for `ms` as a stopped vCPU would. The hook takes effect at the top of
+  // its next loop, which its poll() timeout reaches within a cycle.
+  void stall(int ms) {
+    driver.stall_rsi_thread_for_test(ms);
+    std::this_thread::sleep_for(std::chrono::milliseconds(30));
+  }
+};
+}  // namespace
+
+TEST_CASE("while the RSI thread is stopped the standby answers with the last correction, and the move goes on from it") {
+  StandbyRig rig;
+  REQUIRE(rig.driver.status().standby_running);
+  CHECK(rig.x_for(1000, 0) == 1.0);
+  CHECK(rig.x_for(1004, 0) == 2.0);
+  const auto stalled_at = std::chrono::steady_clock::now();
+  rig.stall(400);
+  CHECK(rig.x_for(1008, 0) == 2.0);  // the standby: the robot's correction again, a hold
+  CHECK(rig.x_for(1012, 0) == 2.0);
+  // Both answered while the RSI thread slept: not its replies.
+  CHECK(std::chrono::steady_clock::now() - stalled_at < std::chrono::milliseconds(400));
+  CHECK(rig.handler.steps == 2);  // the handler is never called off the RSI thread
+  CHECK(rig.handler.holds == 0);
+  std::this_thread::sleep_for(std::chrono::milliseconds(450) - (std::chrono::steady_clock::now() - stalled_at));
+  CHECK(rig.x_for(1016, 0) == 3.0);  // the RSI thread again: one step on from what the robot has
+  CHECK(rig.x_for(1020, 0) == 4.0);
+
+  const auto status = rig.driver.status();
+  CHECK(status.counters.standby_replies == 2);
+  CHECK(status.counters.replies == 6);
+  CHECK(status.counters.held_cycles == 0);  // the hold rule did not run: Delay stayed 0
+  CHECK(status.state == RsiState::active);  // the standby's telegrams kept the link-loss clock going
+  REQUIRE(wait_until([&] { return rig.driver.recent_cycles(32).size() == 6; }));
+  const auto log = rig.driver.recent_cycles(32);
+  CHECK(log[2].ipoc == 1008);
+  CHECK(log[2].standby);
+  CHECK(log[2].held);
+  CHECK(log[3].standby);
+  CHECK_FALSE(log[4].standby);
+  StampedPose newest;
+  REQUIRE(rig.driver.pose_history().latest(newest));
+  CHECK(rig.driver.pose_history().window(0, newest.t_ns).size() == 6);  // standby's telegrams included
+}
+
+TEST_CASE("the standby leaves a new session to the RSI thread") {
+  StandbyRig rig;
+  CHECK(rig.x_for(5000, 0) == 1.0);
+  CHECK(rig.x_for(5004, 0) == 2.0);
+  const auto stalled_at = std::chrono::steady_clock::now();
+  rig.stall(300);
+  rig.robot->send(300, 0);  // IPOC jumped back: a new session
+  const auto reply = rig.robot->receive();
+  REQUIRE(reply);
+  CHECK(std::chrono::steady_clock::now() - stalled_at >= std::chrono::milliseconds(300));  // the RSI thread's
+  CHECK(reply->ipoc == 300);
+  CHECK(reply->cart_correction[0] == 1.0);  // from zero: the new session reached the handler
+  CHECK(rig.driver.session() == 2);
+  CHECK(rig.driver.status().counters.standby_refused >= 1);
+  CHECK(rig.driver.status().counters.standby_replies == 0);
+}
+
+TEST_CASE("standby settings are checked") {
+  RsiDriver driver;
+  auto settings = driver_settings();
+  settings.standby_reply = true;
+  settings.standby_after_us = 4000;
+  CHECK_THROWS_AS(driver.configure(settings), ConfigError);
+  settings.standby_after_us = 2000;
+  settings.cpu = 1;
+  settings.standby_cpu = 1;
+  CHECK_THROWS_AS(driver.configure(settings), ConfigError);
+}
+
+TEST_CASE("the standby reply follows the cell config") {
+  RobotSpec robot;
+  CHECK_FALSE(settings_from(robot).standby_reply);
+  robot.rsi_standby_reply = true;
+  CHECK(settings_from(robot).standby_reply);
 }
