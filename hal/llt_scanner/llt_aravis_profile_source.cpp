@@ -28,7 +28,6 @@
 namespace pelletcell::scanner {
 namespace {
 
-constexpr double kRegisterStepUs = 10.0;  // exposure and idle registers count 10 us steps
 constexpr int kServeSliceMs = 50;         // longest wait before wishes/control-lost are looked at
 
 std::string take(GError*& error) {
@@ -41,37 +40,6 @@ std::string hex(std::uint64_t value) {
   std::ostringstream out;
   out << "0x" << std::hex << value;
   return out.str();
-}
-
-std::uint32_t register_steps(double us, const char* what) {
-  const double steps = std::round(us / kRegisterStepUs);
-  if (!(steps >= 0) || steps > 4294967295.0)
-    throw ConfigError(std::string("scanner llt: ") + what + " " + std::to_string(us) + " us does not fit the register");
-  return static_cast<std::uint32_t>(steps);
-}
-
-void check_llt(const LltSettings& llt) {
-  try {
-    llt::payload_unit_bytes(llt.format);
-  } catch (const ProtocolError& e) {
-    throw ConfigError(std::string("scanner llt: bad transfer format: ") + e.what());
-  }
-  if (llt.format.kind == llt::PayloadKind::container) {
-    // Without counters and shutter times neither loss nor the profile time can be known.
-    if (!llt.format.container.timestamp)
-      throw ConfigError("scanner llt: container mode needs the timestamp flag (counter and shutter times per profile)");
-    if (llt.profiles_per_container == 0) throw ConfigError("scanner llt: profiles_per_container must be >= 1");
-    if (llt::container_row_bytes(llt.format.container, llt.format.points) % 2 != 0)
-      throw ConfigError("scanner llt: container row is not a whole number of Mono16 pixels");
-  }
-  if (llt.format.reflection >= kReflectionsPerPoint) throw ConfigError("scanner llt: reflection must be 0..3");
-  if (!(llt.exposure_us > 0)) throw ConfigError("scanner llt: exposure_us must be > 0");
-  if (!(llt.idle_us >= 0)) throw ConfigError("scanner llt: idle_us must be >= 0");
-  register_steps(llt.exposure_us, "exposure");
-  register_steps(llt.idle_us, "idle");
-  if (llt.aravis_buffers < 2) throw ConfigError("scanner llt: aravis_buffers must be >= 2");
-  if (llt.pool_buffers < 2) throw ConfigError("scanner llt: pool_buffers must be >= 2");
-  if (!(llt.stream_timeout_ms >= 0)) throw ConfigError("scanner llt: stream_timeout_ms must be >= 0");
 }
 
 void check_settings(const ProfileSourceSettings& settings) {
@@ -96,7 +64,7 @@ struct PoolSlot {
 
 class AravisLltSource final : public LltProfileSource {
  public:
-  explicit AravisLltSource(LltSettings llt) : llt_(std::move(llt)) { check_llt(llt_); }
+  explicit AravisLltSource(LltSettings llt) : llt_(std::move(llt)) { check_llt_settings(llt_); }
   ~AravisLltSource() override { deactivate(); }
 
   void configure(const ProfileSourceSettings& settings) override {
@@ -330,8 +298,8 @@ class AravisLltSource final : public LltProfileSource {
     if (llt_.heartbeat_timeout_ms > 0 &&
         !write_register("heartbeat timeout", r.heartbeat_timeout, llt_.heartbeat_timeout_ms, error))
       return false;
-    if (!write_register("exposure", r.exposure, register_steps(llt_.exposure_us, "exposure"), error)) return false;
-    if (!write_register("idle", r.idle, register_steps(llt_.idle_us, "idle"), error)) return false;
+    if (!write_register("exposure", r.exposure, llt_register_steps(llt_.exposure_us, "exposure"), error)) return false;
+    if (!write_register("idle", r.idle, llt_register_steps(llt_.idle_us, "idle"), error)) return false;
     if (llt_.trigger_value && !write_register("trigger", r.trigger, *llt_.trigger_value, error)) return false;
     if (llt_.laser_power_value && !write_register("laser power", r.laser_power, *llt_.laser_power_value, error))
       return false;

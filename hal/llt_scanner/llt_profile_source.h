@@ -59,6 +59,11 @@ struct LltSettings {
 LltSettings llt_settings_from(const ScannerSpec& scanner);
 LltSettings llt_settings_from(const ProfileSourceSettings& settings);
 
+// ConfigError for settings the driver cannot use (make_llt_profile_source calls it).
+void check_llt_settings(const LltSettings& llt);
+// Microseconds -> register value in 10 us steps; ConfigError if it does not fit 32 bits.
+std::uint32_t llt_register_steps(double us, const char* what);
+
 // Statistics beyond ScannerStatus (which carries profiles, lost, frames_bad, dropped, connects).
 struct LltStatistics {
   std::uint64_t buffers = 0;             // complete GVSP buffers copied into the pool

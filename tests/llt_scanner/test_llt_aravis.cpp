@@ -240,6 +240,31 @@ TEST_CASE("llt over Aravis: the sensor goes away (control lost), comes back, acq
   source->deactivate();
 }
 
+TEST_CASE("llt over Aravis: buffers that do not fit the transfer format are counted, the link stays",
+          "[llt][aravis][integration]") {
+  FakeGigECamera fake({kFakeAddress, "LLTTEST5", ""});
+  set_frame_period_us(fake, 10000);
+  LltSettings llt = fake_llt();
+  llt.format = {};  // partial x/z, 1280 points: 5120 bytes; the fake sends its 512 x 512 Mono8 image
+  llt.packet_size = 0;
+  auto source = make_llt_profile_source(llt);
+  source->configure(source_settings(kFakeAddress));
+  source->activate();
+  source->start_acquisition();
+  REQUIRE(wait_for_state(*source, ScannerState::acquiring, 15000));
+  REQUIRE(wait_until([&] { return source->status().frames_bad >= 5; }, 10000));
+  CHECK(source->status().state == ScannerState::acquiring);  // a GVSP buffer carries its own framing
+  source->stop_acquisition();
+  REQUIRE(wait_for_state(*source, ScannerState::connected, 5000));
+  const ScannerStatus status = source->status();
+  CHECK(status.connects == 1);
+  CHECK(status.profiles == 0);
+  CHECK_THAT(status.last_error, Contains("must be 5120 bytes, got 262144") && Contains("do not match the sensor"));
+  CHECK(source->statistics().payloads_bad == status.frames_bad);
+  CHECK(source->statistics().payload_bytes == 512 * 512);
+  source->deactivate();
+}
+
 TEST_CASE("llt over Aravis: no buffer within stream_timeout_ms while acquiring -> reconnect",
           "[llt][aravis][integration]") {
   FakeGigECamera fake({kFakeAddress, "LLTTEST4", ""});

@@ -32,6 +32,11 @@ TEST_CASE("llt settings from the cell description", "[llt][settings]") {
 
 TEST_CASE("llt source refuses bad settings", "[llt][settings]") {
   const LltSettings defaults;
+  CHECK_NOTHROW(check_llt_settings(defaults));
+  CHECK(llt_register_steps(500, "exposure") == 50);  // 10 us steps, rounded
+  CHECK(llt_register_steps(1504.9, "idle") == 150);
+  CHECK_THROWS_WITH(llt_register_steps(1e12, "idle"), Catch::Contains("does not fit the register"));
+  CHECK_THROWS_AS(llt_register_steps(-20, "idle"), ConfigError);
   if (!llt_driver_available()) {
     CHECK_THROWS_WITH(make_llt_profile_source(defaults), Catch::Contains("built without Aravis"));
     return;
