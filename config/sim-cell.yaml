@@ -141,6 +141,7 @@ picking:
   max_recovery_scans: 2         # nothing pickable: rescans before operator attention
   max_picks_per_scan: 0         # 0: the whole batch
   scan_passes: [0, 2]           # sweeps merged into one scan: 0 straight down, 1/2 tilted +-15 deg
+  infer_empty: true             # no confirming scan when the last batch's scan proves the bin empty once picked
 
 # The daemon process; its command line overrides these (systemd gives the directories).
 daemon:

@@ -1,6 +1,6 @@
 // The controller's frame: operator commands, the state with its cause, events, the journal
 // bookkeeping, faults and stops, and the run loop that performs one requested activity at a time.
-// The pick sequence itself is in pick_sequence.cpp.
+// The scan cycle is in scan_cycle.cpp, the pick sequence in pick_sequence.cpp.
 #include <algorithm>
 #include <array>
 

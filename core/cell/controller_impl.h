@@ -1,7 +1,8 @@
 #pragma once
 // The controller's inside, shared by cell_controller.cpp (commands, states, events, journal
-// bookkeeping, the run loop) and pick_sequence.cpp (scan, pick, transfer, insert, resolving the
-// journal's open step). Not included outside core/cell.
+// bookkeeping, the run loop), scan_cycle.cpp (scan, batch, rescan, empty / nothing pickable),
+// pick_sequence.cpp (pick, transfer, insert, resolving the journal's open step) and recovery.cpp.
+// Not included outside core/cell.
 #include <condition_variable>
 #include <nlohmann/json.hpp>
 #include <memory>
@@ -28,6 +29,9 @@ struct PlannedScan {
   std::vector<Detection> detections;
   PickPlan plan;
   int points_above_floor = 0;
+  // Not empty: the scan proves its batch is all the bin holds (empty_proof.h; picking.infer_empty),
+  // the argument's figures.
+  std::string empty_once_picked;
 };
 
 struct CellController::Impl {
@@ -48,13 +52,15 @@ struct CellController::Impl {
   CellState state() const;
   std::optional<int> tube_with_room() const;
 
-  // --- pick_sequence.cpp ---
+  // --- scan_cycle.cpp ---
   void run_cycle();
-  void home();
-  void resolve_open_step();
   PlannedScan scan_and_plan(int pass);  // pass 0: the normal scan (picking.scan_passes); else that pass alone
   PlannedScan scan_and_plan(const std::vector<int>& passes);  // the passes merged into one scan
   bool bin_looks_empty(const PlannedScan& scan) const;
+  CellCounters inventory_counters() const;
+  // --- pick_sequence.cpp ---
+  void home();
+  void resolve_open_step();
   // --- recovery.cpp: nothing pickable, beyond other views ---
   enum class RecoveryPick { none, picked, failed, no_tube };
   RecoveryPick try_turned_pick(const PlannedScan& scan);  // one wall-blocked pellet, cup turned

@@ -1,43 +1,20 @@
-// The pick sequence: scan and plan, pick each pellet of the batch (retries on shifted points),
-// carry it over the next tube with room, release it upright, rescan; the bin-empty and
-// nothing-pickable decisions; resolving the journal's open step before anything else moves.
-// Every record is written before the robot acts on the step it names.
+// The pick sequence: pick one pellet of a batch (retries on shifted points), carry it over the
+// next tube with room, release it upright; resolving the journal's open step before anything else
+// moves. Every record is written before the robot acts on the step it names. The scan cycle
+// around it (scan, batch, rescan, empty / nothing pickable) is in scan_cycle.cpp.
 #include <algorithm>
 #include <cmath>
-#include <map>
 
 #include "core/cell/controller_impl.h"
-#include "core/cell/scan_views.h"
 #include "core/common/error.h"
 #include "core/geometry/kuka.h"
 
 namespace pelletcell::cell {
 namespace {
 
-// The bin counts as empty when fewer than this many 1 mm cells inside the walls hold points
-// higher than kAboveFloorMm over the floor: a pellet fills ~150 cells, stray outliers one each.
-constexpr int kEmptyBinMaxCells = 20;
-constexpr double kAboveFloorMm = 2.0;
-constexpr double kWallMarginMm = 2.0;
-constexpr int kCellMinPoints = 3;
-
 constexpr double kReleaseWaitMs = 300;   // the part must leave the cup within this after release
 constexpr double kReleasePollMs = 20;
 constexpr double kOnLineToleranceMm = 2; // "still on the approach line" after a restart
-
-double ms_between(std::int64_t from_ns, std::int64_t to_ns) { return static_cast<double>(to_ns - from_ns) * 1e-6; }
-
-int points_above_floor_cells(const PointCloud& cloud, const BinSpec& bin) {
-  std::map<std::pair<int, int>, int> cells;
-  for (const Eigen::Vector3f& p : cloud.points_base_mm) {
-    if (p.x() < bin.x_min_mm + kWallMarginMm || p.x() > bin.x_max_mm - kWallMarginMm) continue;
-    if (p.y() < bin.y_min_mm + kWallMarginMm || p.y() > bin.y_max_mm - kWallMarginMm) continue;
-    if (p.z() < bin.floor_z_mm + kAboveFloorMm) continue;
-    ++cells[{static_cast<int>(std::floor(p.x())), static_cast<int>(std::floor(p.y()))}];
-  }
-  return static_cast<int>(std::count_if(cells.begin(), cells.end(),
-                                        [](const auto& cell) { return cell.second >= kCellMinPoints; }));
-}
 
 double distance_to_segment(const Eigen::Vector3d& p, const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
   const Eigen::Vector3d ab = b - a;
@@ -47,87 +24,6 @@ double distance_to_segment(const Eigen::Vector3d& p, const Eigen::Vector3d& a, c
 
 }  // namespace
 
-void CellController::Impl::run_cycle() {
-  resolve_open_step();
-  // Since the last batch: the recovery views tried, the passes of the scans that saw nothing at
-  // all, and whether any scan saw something (then the bin is not empty, whatever a later view says).
-  std::vector<int> tried, empty_passes;
-  bool saw_something = false;
-  int recovery = 0;
-  int turned_picks = 0;  // turned-cup recovery picks since the last batch (bounded like rescans)
-  std::vector<int> passes = config.picking.scan_passes;
-  while (true) {
-    checkpoint();
-    if (!tube_with_room()) {
-      set_state(CellState::tubes_full, "every tube is full or marked: empty or clear one (mark it ok), then start");
-      return;
-    }
-    const PlannedScan scan = scan_and_plan(passes);
-    if (scan.plan.batch.empty()) {
-      // Empty only when the views that saw nothing cover the whole floor between them: each view
-      // leaves a strip beside a wall in its laser's or detector's shadow (scan_views.h).
-      const bool looks_empty = scan.detections.empty() && bin_looks_empty(scan);
-      saw_something = saw_something || !looks_empty;
-      if (looks_empty) empty_passes.insert(empty_passes.end(), passes.begin(), passes.end());
-      if (!saw_something && floor_coverage(config, empty_passes).complete()) {
-        set_state(CellState::bin_empty, "no detections and " + std::to_string(scan.points_above_floor) +
-                                            " occupied cells above the floor, the whole floor seen in " +
-                                            std::to_string(recovery + 1) + " scans");
-        return;
-      }
-      // A wall-blocked pellet first: turning the cup on its mantle changes more than another view.
-      if (!scan.detections.empty() && turned_picks < config.picking.max_recovery_scans) {
-        ++turned_picks;
-        const RecoveryPick turned = try_turned_pick(scan);
-        if (turned == RecoveryPick::no_tube) return;
-        if (turned != RecoveryPick::none) {  // the pile changed (or the cup touched it): look again
-          tried.clear();
-          empty_passes.clear();
-          saw_something = false;
-          passes = config.picking.scan_passes;
-          continue;
-        }
-      }
-      std::vector<int> next = next_recovery_passes(config.picking.scan_passes, tried);
-      // An empty-looking bin still needs its dark strips seen, from whatever view is left.
-      if (next.empty() && !saw_something) next = config.picking.scan_passes;
-      if (recovery < config.picking.max_recovery_scans && !next.empty()) {
-        ++recovery;
-        tried.insert(tried.end(), next.begin(), next.end());
-        passes = next;
-        continue;
-      }
-      set_state(CellState::nothing_pickable,
-                std::to_string(scan.detections.size()) + " detections, none pickable after " +
-                    std::to_string(recovery) + " recovery scans: scan or start retries, stop ends");
-      return;
-    }
-    tried.clear();
-    empty_passes.clear();
-    saw_something = false;
-    passes = config.picking.scan_passes;
-    recovery = 0;
-    turned_picks = 0;
-    const int limit = config.picking.max_picks_per_scan > 0
-                          ? std::min<int>(config.picking.max_picks_per_scan, static_cast<int>(scan.plan.batch.size()))
-                          : static_cast<int>(scan.plan.batch.size());
-    for (int i = 0; i < limit; ++i) {
-      {
-        std::lock_guard lock(mu);
-        status.batch_left = limit - i;
-      }
-      checkpoint();
-      if (!tube_with_room()) break;  // the loop's head reports tubes_full
-      const int detection = scan.plan.batch[static_cast<std::size_t>(i)];
-      const std::optional<HeldPart> part = pick(scan, detection);
-      if (!part) break;  // failed or dropped: the pile may have moved, rescan
-      const InsertOutcome outcome = insert_held(*part, detection);
-      if (outcome == InsertOutcome::no_tube) return;
-      if (outcome == InsertOutcome::dropped) break;
-    }
-  }
-}
-
 void CellController::Impl::home() {
   resolve_open_step();
   set_state(CellState::homing, "operator home");
@@ -135,53 +31,6 @@ void CellController::Impl::home() {
   const Eigen::Isometry3d T_base_tcp = to_isometry(config.robot.home) * to_isometry(config.gripper.T_flange_tcp);
   move(T_base_tcp, transfer_speed());
   set_state(CellState::idle, "homed");
-}
-
-PlannedScan CellController::Impl::scan_and_plan(int pass) {
-  return scan_and_plan(pass == 0 ? config.picking.scan_passes : std::vector<int>{pass});
-}
-
-PlannedScan CellController::Impl::scan_and_plan(const std::vector<int>& passes) {
-  PlannedScan out;
-  out.index = inventory_scans();
-  const bool normal = passes == config.picking.scan_passes;
-  std::string which;
-  for (int p : passes) which += (which.empty() ? "" : "+") + std::to_string(p);
-  set_state(CellState::scanning, normal ? "scan " + std::to_string(out.index) + " (passes " + which + ")"
-                                        : "recovery scan " + std::to_string(out.index) + ", pass " + which);
-  const ScanData data = scan_passes(devices, passes);
-  set_state(CellState::detecting, std::to_string(data.cloud.size()) + " points");
-  const std::int64_t t0 = devices.now_ns();
-  DetectionParams params = detection_params;
-  params.views = data.views;  // tells a shadow from free floor beside ends and rims
-  out.detections = detector->detect(data.cloud, params);
-  out.plan = plan_picks(data.cloud, out.detections, pick_params, [&](int d, const PickCandidate& pick) {
-    return unreachable_release(out.detections[static_cast<std::size_t>(d)], pick);
-  });
-  const double compute_ms = ms_between(t0, devices.now_ns());
-  out.points_above_floor = points_above_floor_cells(data.cloud, config.bin);
-
-  const int pickable = static_cast<int>(
-      std::count_if(out.plan.picks.begin(), out.plan.picks.end(), [](const PickCandidate& c) { return c.pickable; }));
-  JournalRecord r;
-  r.kind = RecordKind::scan;
-  r.scan = out.index;
-  r.points = static_cast<int>(data.cloud.size());
-  r.detections = static_cast<int>(out.detections.size());
-  r.pickable = pickable;
-  r.batch = static_cast<int>(out.plan.batch.size());
-  r.compute_ms = compute_ms;
-  current_scan = out.index;
-  journal(r);
-  nlohmann::json not_pickable = nlohmann::json::object();
-  for (std::size_t i = 0; i < out.plan.picks.size(); ++i) {
-    if (!out.plan.picks[i].pickable) not_pickable[std::to_string(i)] = out.plan.picks[i].reason;
-  }
-  emit("scan", {{"index", out.index}, {"pass", passes.front()}, {"passes", passes}, {"points", r.points}, {"detections", r.detections},
-                {"pickable", pickable}, {"batch", out.plan.batch}, {"compute_ms", compute_ms},
-                {"not_pickable", not_pickable}});
-  observer.on_scan(out.index, data, out.detections, out.plan);
-  return out;
 }
 
 // A pellet the robot could pick but not put upright over every tube (no release pose with the
@@ -202,10 +51,6 @@ std::string CellController::Impl::unreachable_release(const Detection& det, cons
     }
   }
   return {};
-}
-
-bool CellController::Impl::bin_looks_empty(const PlannedScan& scan) const {
-  return scan.points_above_floor < kEmptyBinMaxCells;
 }
 
 std::optional<HeldPart> CellController::Impl::pick(const PlannedScan& scan, int detection) {

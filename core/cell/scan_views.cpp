@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "core/geometry/cylinder_surface.h"
 #include "core/geometry/kuka.h"
 #include "core/motion/bin_sweep.h"
 
@@ -12,6 +13,8 @@ namespace {
 
 constexpr int kPassCount = 3;          // bin_sweep passes 0, 1, 2 are distinct views
 constexpr double kSampleStepMm = 2.0;
+constexpr double kRayStepMm = 0.5;
+constexpr double kOccluderGrowMm = 0.5;  // a ray stepped 0.5 mm cannot skip through this skin
 
 // A segment from p (inside the bin, below the wall tops) to a viewpoint above the walls is clear
 // of the walls iff it is still inside the bin box where it crosses the wall-top plane (the box is
@@ -44,7 +47,27 @@ PassGeometry geometry_of(const CellConfig& config, int pass) {
   return g;
 }
 
-bool pass_sees(const PassGeometry& g, const CellConfig& config, const Eigen::Vector3d& p) {
+// Whether the segment from p to a viewpoint passes through an occluder (sampled every 0.5 mm
+// against occluders grown by as much, up to the highest occluder top).
+bool blocked(const Eigen::Vector3d& p, const Eigen::Vector3d& viewpoint, const std::vector<Cylinder>& occluders,
+             double top_z) {
+  if (occluders.empty()) return false;
+  const Eigen::Vector3d d = viewpoint - p;
+  const double length = d.norm();
+  if (!(length > 0)) return false;
+  const Eigen::Vector3d u = d / length;
+  for (double s = kRayStepMm; s <= length; s += kRayStepMm) {
+    const Eigen::Vector3d q = p + s * u;
+    if (q.z() > top_z) break;  // the ray rises: above every occluder from here on
+    for (const Cylinder& c : occluders) {
+      if (surface_distance(c, q) < kOccluderGrowMm) return true;
+    }
+  }
+  return false;
+}
+
+bool pass_sees(const PassGeometry& g, const CellConfig& config, const Eigen::Vector3d& p,
+               const std::vector<Cylinder>& occluders = {}, double occluder_top_z = 0) {
   // The laser plane holds the laser line (sensor x) and the view axis (sensor z); it moves along
   // the sweep. The profile that lit p is the one whose plane passes through p.
   const Eigen::Vector3d normal = g.R_base_sensor.col(1);
@@ -58,7 +81,8 @@ bool pass_sees(const PassGeometry& g, const CellConfig& config, const Eigen::Vec
   const double fan_deg = std::atan2(std::abs(ray_sensor.x()), ray_sensor.z()) * 180.0 / 3.14159265358979323846;
   if (fan_deg > config.scanner.fan_half_angle_deg) return false;
   const Eigen::Vector3d detector = laser + g.R_base_sensor * config.scanner.detector_p_sensor_mm;
-  return clear_of_walls(p, laser, config.bin) && clear_of_walls(p, detector, config.bin);
+  return clear_of_walls(p, laser, config.bin) && clear_of_walls(p, detector, config.bin) &&
+         !blocked(p, laser, occluders, occluder_top_z) && !blocked(p, detector, occluders, occluder_top_z);
 }
 
 }  // namespace
@@ -106,18 +130,29 @@ std::vector<int> next_recovery_passes(const std::vector<int>& scan_passes, const
 }
 
 FloorCoverage floor_coverage(const CellConfig& config, const std::vector<int>& passes) {
+  return floor_coverage(config, passes, {}, 0);
+}
+
+FloorCoverage floor_coverage(const CellConfig& config, const std::vector<int>& passes,
+                             const std::vector<Cylinder>& occluders, double skip_mm) {
   const BinSpec& bin = config.bin;
   const double inset = 0.5 * config.pellet.diameter_mm;
   const double z = bin.floor_z_mm + 0.5 * config.pellet.diameter_mm;
+  double top_z = -1e9;
+  for (const Cylinder& c : occluders) top_z = std::max(top_z, c.center_mm.z() + half_extents(c).z() + kOccluderGrowMm);
   std::vector<PassGeometry> geometries;
   for (int pass : passes) geometries.push_back(geometry_of(config, pass));
   FloorCoverage out;
   for (double x = bin.x_min_mm + inset; x <= bin.x_max_mm - inset + 1e-9; x += kSampleStepMm) {
     for (double y = bin.y_min_mm + inset; y <= bin.y_max_mm - inset + 1e-9; y += kSampleStepMm) {
       const Eigen::Vector3d p(x, y, z);
+      if (std::any_of(occluders.begin(), occluders.end(),
+                      [&](const Cylinder& c) { return surface_distance(c, p) < skip_mm; })) {
+        continue;
+      }
       ++out.samples;
       if (std::none_of(geometries.begin(), geometries.end(),
-                       [&](const PassGeometry& g) { return pass_sees(g, config, p); })) {
+                       [&](const PassGeometry& g) { return pass_sees(g, config, p, occluders, top_z); })) {
         out.unseen.push_back(p);
       }
     }

@@ -9,6 +9,7 @@
 
 #include "core/cell/cell_devices.h"
 #include "core/config/cell_config.h"
+#include "core/geometry/cylinder.h"
 
 namespace pelletcell::cell {
 
@@ -33,5 +34,13 @@ struct FloorCoverage {
   bool complete() const { return samples > 0 && unseen.empty(); }
 };
 FloorCoverage floor_coverage(const CellConfig& config, const std::vector<int>& passes);
+
+// The same with pellets still in the bin (the detections of a batch about to be picked): they
+// cast shadows too, and where one is, no other pellet's axis can be. So a sample closer than
+// skip_mm to an occluder's surface (or inside it) is not a place to look; every other sample
+// must be reached by some pass with rays clear of the walls and of every occluder (grown by
+// 0.5 mm, the ray test steps 0.5 mm).
+FloorCoverage floor_coverage(const CellConfig& config, const std::vector<int>& passes,
+                             const std::vector<Cylinder>& occluders, double skip_mm);
 
 }  // namespace pelletcell::cell

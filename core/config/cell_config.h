@@ -166,6 +166,9 @@ struct PickingPolicy {
   // The sweeps that make one scan, merged into one cloud (core/motion/bin_sweep.h passes: 0 straight
   // down, 1 and 2 tilted +-15 deg). Recovery scans use the passes not in this list.
   std::vector<int> scan_passes{0};
+  // End the bin without the scan that would only show it empty, when the last batch's scan proves
+  // the batch is all the bin holds and every pick of it went cleanly (docs/cell-controller.md).
+  bool infer_empty = false;
 };
 
 // The daemon process (overridable on its command line; systemd sets the directories).

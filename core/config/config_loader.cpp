@@ -274,7 +274,7 @@ PickingPolicy read_picking(MapReader& root, const SourceMap& source) {
   MapReader section = root.map(
       "picking", {"scan_speed_mm_s", "approach_distance", "approach_speed_mm_s", "transfer_height",
                   "tube_release_height", "vacuum_timeout_ms", "max_attempts", "retry_shift",
-                  "max_recovery_scans", "max_picks_per_scan", "scan_passes"});
+                  "max_recovery_scans", "max_picks_per_scan", "scan_passes", "infer_empty"});
   PickingPolicy out;
   out.scan_speed_mm_s = section.number("scan_speed_mm_s", positive_up_to(10000));
   out.approach_distance_mm = section.number("approach_distance", positive_up_to(1000));
@@ -287,6 +287,7 @@ PickingPolicy read_picking(MapReader& root, const SourceMap& source) {
   out.max_recovery_scans = section.integer("max_recovery_scans", 0, 100);
   out.max_picks_per_scan = section.integer("max_picks_per_scan", 0, 100000);
   out.scan_passes = read_scan_passes(section, source);
+  out.infer_empty = section.boolean("infer_empty");
   return out;
 }
 

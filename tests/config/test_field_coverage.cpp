@@ -85,6 +85,7 @@ struct Picking {
   double retry_shift;
   int recovery_scans, picks_per_scan;
   std::vector<int> scan_passes;
+  bool infer_empty;
 };
 struct Daemon {
   std::string state_dir, socket, group, log_level;

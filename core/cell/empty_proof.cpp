@@ -1,0 +1,93 @@
+// The empty-bin proof from the scan of the last batch (empty_proof.h).
+#include "core/cell/empty_proof.h"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <sstream>
+
+#include "core/cell/scan_views.h"
+#include "core/geometry/cylinder_surface.h"
+
+namespace pelletcell::cell {
+namespace {
+
+// As the empty-looking rule (scan_cycle.cpp): points this high count, single stray points do not.
+constexpr double kAboveFloorMm = 2.0;
+constexpr double kWallMarginMm = 2.0;
+constexpr int kCellMinPoints = 3;
+constexpr double kGridHalfDiagonalMm = 1.4143;  // floor_coverage samples every 2 mm
+
+std::string fixed(double v, int digits = 1) {
+  std::ostringstream out;
+  out.setf(std::ios::fixed);
+  out.precision(digits);
+  out << v;
+  return out.str();
+}
+
+}  // namespace
+
+EmptyProof empty_once_picked(const CellConfig& config, const PointCloud& cloud,
+                             const std::vector<Detection>& detections, const std::vector<int>& batch,
+                             const std::vector<int>& passes, const EmptyProofLimits& limits) {
+  EmptyProof out;
+  if (detections.empty()) {
+    out.why = "no detections";
+    return out;
+  }
+  std::vector<bool> in_batch(detections.size(), false);
+  for (int d : batch) {
+    if (d >= 0 && d < static_cast<int>(detections.size())) in_batch[static_cast<std::size_t>(d)] = true;
+  }
+  const auto outside = std::count(in_batch.begin(), in_batch.end(), false);
+  if (outside > 0) {
+    out.why = std::to_string(outside) + " detections not in the batch";
+    return out;
+  }
+  const BinSpec& bin = config.bin;
+  for (std::size_t i = 0; i < detections.size(); ++i) {
+    const Cylinder& c = detections[i].pose;
+    const double above = lowest_z(c) - bin.floor_z_mm;
+    const double tilt = tilt_deg(c.axis);
+    const double off_level = std::min(tilt, std::abs(90.0 - tilt));
+    if (std::abs(above) > limits.rest_tolerance_mm || off_level > limits.level_tolerance_deg) {
+      out.why = "detection " + std::to_string(i) + " does not rest on the floor (lowest point " + fixed(above) +
+                " mm above it, " + fixed(off_level) + " deg off level or upright)";
+      return out;
+    }
+  }
+  std::map<std::pair<int, int>, int> cells;
+  for (const Eigen::Vector3f& pf : cloud.points_base_mm) {
+    if (pf.x() < bin.x_min_mm + kWallMarginMm || pf.x() > bin.x_max_mm - kWallMarginMm) continue;
+    if (pf.y() < bin.y_min_mm + kWallMarginMm || pf.y() > bin.y_max_mm - kWallMarginMm) continue;
+    if (pf.z() < bin.floor_z_mm + kAboveFloorMm) continue;
+    const Eigen::Vector3d p = pf.cast<double>();
+    const bool explained = std::any_of(detections.begin(), detections.end(), [&](const Detection& d) {
+      return std::abs(surface_distance(d.pose, p)) <= limits.explained_mm;
+    });
+    if (!explained) ++cells[{static_cast<int>(std::floor(p.x())), static_cast<int>(std::floor(p.y()))}];
+  }
+  const auto unexplained = std::count_if(cells.begin(), cells.end(),
+                                         [](const auto& cell) { return cell.second >= kCellMinPoints; });
+  if (unexplained > limits.max_unexplained_cells) {
+    out.why = std::to_string(unexplained) + " cells of points no detection explains";
+    return out;
+  }
+  std::vector<Cylinder> occluders;
+  for (const Detection& d : detections) occluders.push_back(d.pose);
+  const double skip = 0.5 * config.pellet.diameter_mm - kGridHalfDiagonalMm;
+  const FloorCoverage coverage = floor_coverage(config, passes, occluders, skip);
+  if (!coverage.complete()) {
+    out.why = std::to_string(coverage.unseen.size()) + " of " + std::to_string(coverage.samples) +
+              " floor samples unseen beside the walls or the batch";
+    return out;
+  }
+  out.holds = true;
+  out.why = std::to_string(detections.size()) + " detections, all in the batch and resting on the floor, " +
+            std::to_string(unexplained) + " unexplained cells, " + std::to_string(coverage.samples) +
+            " floor samples all seen";
+  return out;
+}
+
+}  // namespace pelletcell::cell
