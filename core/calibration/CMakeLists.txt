@@ -3,3 +3,10 @@ add_library(core_calibration STATIC sphere_hand_eye.cpp sphere_session_json.cpp)
 pelletcell_module(core_calibration)
 target_link_libraries(core_calibration PUBLIC core_geometry core_common Eigen3::Eigen
   PRIVATE nlohmann_json::nlohmann_json)
+# core_calibration_camera: checkerboard corners and camera calibration; OpenCV stays in its one .cpp.
+find_package(OpenCV REQUIRED COMPONENTS core calib3d)
+add_library(core_calibration_camera STATIC camera_calibration.cpp)
+pelletcell_module(core_calibration_camera)
+target_link_libraries(core_calibration_camera PUBLIC core_calibration core_geometry core_common
+  Eigen3::Eigen PRIVATE ${OpenCV_LIBS})
+target_include_directories(core_calibration_camera SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})

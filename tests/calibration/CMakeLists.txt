@@ -9,3 +9,7 @@ pelletcell_test(NAME test_calibrate_cli LABEL integration
 if(TARGET pelletctl)
   add_dependencies(test_calibrate_cli pelletctl)
 endif()
+# Camera intrinsics and pose from rendered checkerboards (OpenCV inside core_calibration_camera).
+pelletcell_test(NAME test_camera_calibration LABEL unit
+  SOURCES test_camera_calibration.cpp
+  LIBS core_calibration_camera sim_calibration_camera)
