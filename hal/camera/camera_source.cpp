@@ -29,7 +29,7 @@ CameraSourceSettings settings_from(const CameraSpec& camera) {
 
 std::string device_name(const CameraSourceSettings& settings) {
   if (settings.driver == "replay") return "camera replay " + settings.replay_dir;
-  if (settings.driver == "aravis") return "camera aravis";
+  if (settings.driver == "aravis") return "camera aravis " + settings.address;
   return "camera " + settings.address + ":" + std::to_string(settings.port);
 }
 
@@ -40,8 +40,12 @@ std::unique_ptr<CameraSource> make_camera_source(const CameraSourceSettings& set
   } else if (settings.driver == "replay") {
     source = make_replay_camera_source();
   } else if (settings.driver == "aravis") {
-    // libaravis-dev (aravis-0.8) is not installed on the build machine; see docs/camera.md.
-    throw DeviceError("camera aravis: built without Aravis (GigE Vision): install libaravis-dev and add the driver");
+#ifdef PELLETCELL_WITH_ARAVIS
+    source = make_aravis_camera_source();
+#else
+    // Configured without aravis-0.8 (libaravis-dev) or with PELLETCELL_WITH_ARAVIS=OFF.
+    throw DeviceError("camera aravis: built without Aravis (GigE Vision): install libaravis-dev and reconfigure");
+#endif
   } else {
     throw ConfigError("camera: unknown driver '" + settings.driver + "' (sim, replay, aravis)");
   }

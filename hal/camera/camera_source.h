@@ -1,7 +1,7 @@
 #pragma once
 // Where pictures come from: pelletcell-sim's camera stream ("sim"), a directory of PGM/PNG
-// files ("replay") or a GigE Vision camera through Aravis ("aravis": not built here, the
-// library is not installed; make_camera_source says so). docs/camera.md.
+// files ("replay") or a GigE Vision camera through Aravis ("aravis": only in a build with
+// Aravis; make_camera_source says so otherwise). docs/camera.md.
 //
 // No thread of its own: grab() blocks the calling thread for at most its timeout, so call it
 // from a slow-device thread, never from the RSI thread. Every method is thread-safe;
@@ -34,7 +34,7 @@ struct CameraStatus {
 
 struct CameraSourceSettings {
   std::string driver = "sim";  // sim | replay | aravis
-  std::string address;         // sim: the camera stream
+  std::string address;         // sim: the camera stream; aravis: IP address or device id
   std::uint16_t port = 0;
   std::string replay_dir;      // replay: .pgm/.png files taken in name order
   bool replay_loop = false;    // replay: start again after the last file (else DeviceError)
@@ -60,8 +60,8 @@ class CameraSource {
   virtual CameraStatus status() const = 0;
 };
 
-// A configured source (state inactive) for settings.driver: "sim" | "replay"; "aravis" throws
-// DeviceError ("built without Aravis"); anything else ConfigError.
+// A configured source (state inactive) for settings.driver: "sim" | "replay" | "aravis" (in a
+// build without Aravis: DeviceError "built without Aravis"); anything else ConfigError.
 std::unique_ptr<CameraSource> make_camera_source(const CameraSourceSettings& settings);
 
 // "camera ADDR:PORT" / "camera replay DIR": how messages name the device.

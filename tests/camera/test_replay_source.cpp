@@ -97,6 +97,21 @@ TEST_CASE("replay refuses a missing, empty or unset directory at configure", "[c
   CHECK_THROWS_WITH(make_camera_source(replay_settings("")), Contains("replay_dir is empty"));
 }
 
+#ifdef PELLETCELL_WITH_ARAVIS
+TEST_CASE("the aravis driver is built: settings checked at configure, nothing opened before activate", "[camera]") {
+  CameraSourceSettings settings;
+  settings.driver = "aravis";
+  CHECK_THROWS_WITH(make_camera_source(settings), Contains("camera.address is empty"));
+  settings.address = "192.0.2.77";  // TEST-NET-1: nobody; configure must not try it
+  const auto source = make_camera_source(settings);
+  CHECK(source->status().state == CameraState::inactive);
+  CHECK(source->status().connects == 0);
+  CHECK(device_name(settings) == "camera aravis 192.0.2.77");
+  CHECK_THROWS_WITH(source->grab(100), Contains("camera aravis 192.0.2.77: grab() while not active"));
+  settings.driver = "usb";
+  CHECK_THROWS_AS(make_camera_source(settings), ConfigError);
+}
+#else
 TEST_CASE("the aravis driver is refused: this build has no Aravis", "[camera]") {
   CameraSourceSettings settings;
   settings.driver = "aravis";
@@ -105,6 +120,7 @@ TEST_CASE("the aravis driver is refused: this build has no Aravis", "[camera]") 
   settings.driver = "usb";
   CHECK_THROWS_AS(make_camera_source(settings), ConfigError);
 }
+#endif
 
 TEST_CASE("sim source settings are checked at configure", "[camera]") {
   CameraSourceSettings settings;

@@ -140,6 +140,7 @@ TEST_CASE("camera link: disabled -> state disabled, no source made, the server n
 TEST_CASE("camera link: a source that cannot be made -> faulted with the driver's cause, not thrown") {
   CameraLinkSettings settings = sim_settings(1);
   settings.source.driver = "aravis";
+  settings.source.address = "";  // refused with Aravis built (empty address) and without (no Aravis)
   CameraLink link;
   REQUIRE_NOTHROW(link.start(settings));
   CHECK(link.status().state == CameraLinkState::faulted);

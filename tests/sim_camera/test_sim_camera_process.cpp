@@ -156,10 +156,12 @@ TEST_CASE("pelletctl camera-grab: unreachable camera, bad address, aravis, repla
 
   const std::string base = slurp(kConfig);
   std::ofstream(root / "aravis.yaml") << replaced(base, "  driver: sim\n  address: 127.0.0.1\n  port: 32002",
-                                                   "  driver: aravis\n  address: 127.0.0.1\n  port: 32002");
+                                                   "  driver: aravis\n  address: 127.0.0.9\n  port: 32002");
+  // Nobody at 127.0.0.9 (tests/camera's fake GigE camera, if running, is at 127.0.0.1).
   const CliRun aravis = pelletctl({"camera-grab", "--config", (root / "aravis.yaml").string(), "--out", "a.png"}, root);
   CHECK(aravis.exit_code == 1);
-  CHECK_THAT(aravis.err, Contains("built without Aravis"));
+  CHECK_THAT(aravis.err, Contains("built without Aravis") || Contains("camera aravis 127.0.0.9: cannot open"));
+  CHECK_FALSE(fs::exists(root / "a.png"));
 
   fs::create_directories(root / "frames");
   camera::CameraFrame tiny;
