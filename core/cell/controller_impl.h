@@ -32,6 +32,9 @@ struct PlannedScan {
   // Not empty: the scan proves its batch is all the bin holds (empty_proof.h; picking.infer_empty),
   // the argument's figures.
   std::string empty_once_picked;
+  // Not empty: the scan proves the pellets its batch leaves can never be picked and the batch will
+  // not move them (empty_proof.h, only_unpickable_left), the argument's figures.
+  std::string only_unpickable_left;
 };
 
 struct CellController::Impl {
@@ -58,6 +61,7 @@ struct CellController::Impl {
   PlannedScan scan_and_plan(const std::vector<int>& passes);  // the passes merged into one scan
   bool bin_looks_empty(const PlannedScan& scan) const;
   CellCounters inventory_counters() const;
+  bool batch_went_cleanly(const PlannedScan& scan, int limit, const CellCounters& before) const;
   // --- pick_sequence.cpp ---
   void home();
   void resolve_open_step();

@@ -26,27 +26,15 @@ std::string fixed(double v, int digits = 1) {
   return out.str();
 }
 
-}  // namespace
-
-EmptyProof empty_once_picked(const CellConfig& config, const PointCloud& cloud,
-                             const std::vector<Detection>& detections, const std::vector<int>& batch,
-                             const std::vector<int>& passes, const EmptyProofLimits& limits) {
+// Rules 2-4 of the proof (docs/cell-controller.md): the batch pellets rest on the floor, every
+// point lies on a detection, and every place another pellet could be is seen past them all.
+EmptyProof nothing_else(const CellConfig& config, const PointCloud& cloud, const std::vector<Detection>& detections,
+                        const std::vector<bool>& in_batch, const std::vector<int>& passes,
+                        const EmptyProofLimits& limits) {
   EmptyProof out;
-  if (detections.empty()) {
-    out.why = "no detections";
-    return out;
-  }
-  std::vector<bool> in_batch(detections.size(), false);
-  for (int d : batch) {
-    if (d >= 0 && d < static_cast<int>(detections.size())) in_batch[static_cast<std::size_t>(d)] = true;
-  }
-  const auto outside = std::count(in_batch.begin(), in_batch.end(), false);
-  if (outside > 0) {
-    out.why = std::to_string(outside) + " detections not in the batch";
-    return out;
-  }
   const BinSpec& bin = config.bin;
   for (std::size_t i = 0; i < detections.size(); ++i) {
+    if (!in_batch[i]) continue;
     const Cylinder& c = detections[i].pose;
     const double above = lowest_z(c) - bin.floor_z_mm;
     const double tilt = tilt_deg(c.axis);
@@ -80,13 +68,103 @@ EmptyProof empty_once_picked(const CellConfig& config, const PointCloud& cloud,
   const FloorCoverage coverage = floor_coverage(config, passes, occluders, skip);
   if (!coverage.complete()) {
     out.why = std::to_string(coverage.unseen.size()) + " of " + std::to_string(coverage.samples) +
-              " floor samples unseen beside the walls or the batch";
+              " floor samples unseen beside the walls or the detections";
     return out;
   }
   out.holds = true;
-  out.why = std::to_string(detections.size()) + " detections, all in the batch and resting on the floor, " +
-            std::to_string(unexplained) + " unexplained cells, " + std::to_string(coverage.samples) +
+  out.why = std::to_string(unexplained) + " unexplained cells, " + std::to_string(coverage.samples) +
             " floor samples all seen";
+  return out;
+}
+
+std::vector<bool> batch_mask(const std::vector<Detection>& detections, const std::vector<int>& batch) {
+  std::vector<bool> in_batch(detections.size(), false);
+  for (int d : batch) {
+    if (d >= 0 && d < static_cast<int>(detections.size())) in_batch[static_cast<std::size_t>(d)] = true;
+  }
+  return in_batch;
+}
+
+// The face of the pose nearest to vertical: a cap tilts as the axis, the top line of the mantle
+// by 90 deg less.
+double best_face_tilt_deg(const Cylinder& c) {
+  const double tilt = tilt_deg(c.axis);
+  return std::min(tilt, 90.0 - tilt);
+}
+
+}  // namespace
+
+EmptyProof empty_once_picked(const CellConfig& config, const PointCloud& cloud,
+                             const std::vector<Detection>& detections, const std::vector<int>& batch,
+                             const std::vector<int>& passes, const EmptyProofLimits& limits) {
+  EmptyProof out;
+  if (detections.empty()) {
+    out.why = "no detections";
+    return out;
+  }
+  const std::vector<bool> in_batch = batch_mask(detections, batch);
+  const auto outside = std::count(in_batch.begin(), in_batch.end(), false);
+  if (outside > 0) {
+    out.why = std::to_string(outside) + " detections not in the batch";
+    return out;
+  }
+  out = nothing_else(config, cloud, detections, in_batch, passes, limits);
+  if (out.holds) {
+    out.why = std::to_string(detections.size()) + " detections, all in the batch and resting on the floor, " + out.why;
+  }
+  return out;
+}
+
+EmptyProof only_unpickable_left(const CellConfig& config, const PickParams& params, const PointCloud& cloud,
+                                const std::vector<Detection>& detections, const PickPlan& plan,
+                                const std::vector<int>& passes, const EmptyProofLimits& limits) {
+  constexpr double kTiltMarginDeg = 2.0;
+  constexpr double kUntouchedMm = 2.0;
+  EmptyProof out;
+  const std::vector<bool> in_batch = batch_mask(detections, plan.batch);
+  std::vector<int> left;
+  const double tool_r = std::max(0.5 * params.cup_diameter_mm, params.tool_radius_mm);
+  const double tool_length = params.tool_length_mm > 0 ? params.tool_length_mm : 80.0;
+  for (std::size_t k = 0; k < detections.size(); ++k) {
+    if (in_batch[k]) continue;
+    const Cylinder& kept = detections[k].pose;
+    if (best_face_tilt_deg(kept) <= params.cup_max_tilt_deg + kTiltMarginDeg) {
+      out.why = "detection " + std::to_string(k) + " is not in the batch and not beyond the cup's tilt";
+      return out;
+    }
+    const std::vector<Eigen::Vector3d> surface = sample_surface(kept, 1.0);
+    for (int b : plan.batch) {
+      const auto bi = static_cast<std::size_t>(b);
+      const PickCandidate& pick = plan.picks[bi];
+      Cylinder tool;
+      tool.axis = pick.approach.normalized();
+      tool.radius_mm = tool_r;
+      tool.length_mm = tool_length;
+      tool.center_mm = pick.pick_point_mm + 0.5 * tool_length * tool.axis;
+      for (const Eigen::Vector3d& p : surface) {
+        if (surface_distance(detections[bi].pose, p) < kUntouchedMm || surface_distance(tool, p) < kUntouchedMm) {
+          out.why = "detection " + std::to_string(k) + " is within " + fixed(kUntouchedMm, 0) +
+                    " mm of batch pellet " + std::to_string(b) + " or its tool path";
+          return out;
+        }
+      }
+    }
+    left.push_back(static_cast<int>(k));
+  }
+  if (left.empty()) {
+    out.why = "every detection is in the batch";
+    return out;
+  }
+  out = nothing_else(config, cloud, detections, in_batch, passes, limits);
+  if (out.holds) {
+    std::string which, tilts;
+    for (int k : left) {
+      which += (which.empty() ? "" : ", ") + std::to_string(k);
+      tilts += (tilts.empty() ? "" : ", ") + fixed(best_face_tilt_deg(detections[static_cast<std::size_t>(k)].pose));
+    }
+    out.why = "only detection(s) " + which + " stay, no face within the cup's tilt (best " + tilts + " deg, limit " +
+              fixed(params.cup_max_tilt_deg) + "), untouched by the batch; " + out.why;
+  }
   return out;
 }
 

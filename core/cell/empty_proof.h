@@ -10,6 +10,7 @@
 #include "core/cloud/point_cloud.h"
 #include "core/config/cell_config.h"
 #include "core/detection/detector.h"
+#include "core/picking/pick_planner.h"
 
 namespace pelletcell::cell {
 
@@ -35,5 +36,14 @@ struct EmptyProof {
 EmptyProof empty_once_picked(const CellConfig& config, const PointCloud& cloud,
                              const std::vector<Detection>& detections, const std::vector<int>& batch,
                              const std::vector<int>& passes, const EmptyProofLimits& limits = {});
+
+// The same proof for a batch that leaves pellets the cup can never take: each detection not in the
+// batch is tilted so that no face of it comes within params.cup_max_tilt_deg (+ 2 deg) of
+// vertical (a property of its pose: no view changes it), and no pick of the batch can have moved
+// it (its surface more than 2 mm from every batch pellet and every batch pick's tool path). Then
+// the scan after the batch would show exactly those again, and so would every recovery view.
+EmptyProof only_unpickable_left(const CellConfig& config, const PickParams& params, const PointCloud& cloud,
+                                const std::vector<Detection>& detections, const PickPlan& plan,
+                                const std::vector<int>& passes, const EmptyProofLimits& limits = {});
 
 }  // namespace pelletcell::cell

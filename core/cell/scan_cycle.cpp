@@ -115,22 +115,32 @@ void CellController::Impl::run_cycle() {
       if (outcome == InsertOutcome::dropped) break;
     }
     if (!scan.empty_once_picked.empty()) {
-      // The scan proved the batch was all the bin held; the picks must not have changed that: each
-      // at its first attempt (a failed one may have pushed a pellet), inserted (a pellet lost at a
-      // tube is not), nothing dropped, the whole batch done.
-      const CellCounters after = inventory_counters();
       const int n = static_cast<int>(scan.plan.batch.size());
-      const bool clean = limit == n && after.picks_attempted == before.picks_attempted + n &&
-                         after.inserted == before.inserted + n && after.failed_picks == before.failed_picks &&
-                         after.dropped == before.dropped;
-      if (clean) {
+      if (batch_went_cleanly(scan, limit, before)) {
         set_state(CellState::bin_empty, "inferred from scan " + std::to_string(scan.index) + ": " +
                                             scan.empty_once_picked + "; its " + std::to_string(n) +
                                             " picks each at the first attempt, all inserted");
         return;
       }
     }
+    if (!scan.only_unpickable_left.empty() && batch_went_cleanly(scan, limit, before)) {
+      // Neither the normal rescan nor a recovery view can change a pose the cup cannot reach.
+      set_state(CellState::nothing_pickable, "inferred from scan " + std::to_string(scan.index) + ": " +
+                                                 scan.only_unpickable_left +
+                                                 ": scan or start retries, stop ends");
+      return;
+    }
   }
+}
+
+// What a scan proved still holds after its batch only if the picks changed nothing else: each at
+// its first attempt (a failed one may have pushed a pellet), inserted (a pellet lost at a tube is
+// not), nothing dropped, the whole batch done.
+bool CellController::Impl::batch_went_cleanly(const PlannedScan& scan, int limit, const CellCounters& before) const {
+  const CellCounters after = inventory_counters();
+  const int n = static_cast<int>(scan.plan.batch.size());
+  return limit == n && after.picks_attempted == before.picks_attempted + n && after.inserted == before.inserted + n &&
+         after.failed_picks == before.failed_picks && after.dropped == before.dropped;
 }
 
 CellCounters CellController::Impl::inventory_counters() const {
@@ -164,6 +174,13 @@ PlannedScan CellController::Impl::scan_and_plan(const std::vector<int>& passes) 
     const EmptyProof proof = empty_once_picked(config, data.cloud, out.detections, out.plan.batch, passes);
     proof_note = (proof.holds ? "holds: " : "not: ") + proof.why;
     if (proof.holds) out.empty_once_picked = proof.why;
+    if (!proof.holds && out.plan.batch.size() < out.detections.size()) {
+      const EmptyProof left = only_unpickable_left(config, pick_params, data.cloud, out.detections, out.plan, passes);
+      if (left.holds) {
+        out.only_unpickable_left = left.why;
+        proof_note += "; after the batch: " + left.why;
+      }
+    }
   }
   const double compute_ms = ms_between(t0, devices.now_ns());
   out.points_above_floor = points_above_floor_cells(data.cloud, config.bin);

@@ -55,7 +55,10 @@ TEST_CASE("a 10-pellet bin is emptied into the tubes and every count matches the
 
 TEST_CASE("a pellet the planner never accepts ends in nothing_pickable, not bin_empty", "[cell][cycle]") {
   // Seed 7 leaves one pellet leaning 36 deg on a wall (beyond cup_max_tilt 30) once the rest are in.
-  const CellConfig config = sim_cell_config();
+  // The recovery views themselves: with picking.infer_empty the last batch's scan may already
+  // prove that pellet out of reach and end without them (test_empty_proof.cpp).
+  CellConfig config = sim_cell_config();
+  config.picking.infer_empty = false;
   WorldCellDevices devices(config, small_pile(config, 10, 7), 11);
   MemoryJournalStore store;
   Recorder recorder;

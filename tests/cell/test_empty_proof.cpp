@@ -219,3 +219,77 @@ TEST_CASE("a failed pick attempt: no inference, the rescan shows the bin", "[cel
   CHECK(run.controller.status().counters.scans == 2);
   CHECK(run.devices.world().pile().pellets.empty());
 }
+
+namespace {
+
+// Tilted `deg` from vertical about y, its lowest rim on the floor at (x, y).
+Placed tilted_on_floor(const CellConfig& c, double x, double y, double deg) {
+  const double t = deg * 3.14159265358979 / 180;
+  Placed p{{x, y, 0}, Eigen::Vector3d(std::sin(t), 0, std::cos(t))};
+  Cylinder cyl{p.center_mm, p.axis, 0.5 * c.pellet.diameter_mm, c.pellet.length_mm};
+  p.center_mm.z() = c.bin.floor_z_mm - lowest_z(cyl);
+  return p;
+}
+
+}  // namespace
+
+TEST_CASE("a batch that leaves only a pellet no face of which the cup can reach ends nothing_pickable at once",
+          "[cell][empty_proof]") {
+  const CellConfig config = sim_cell_config();
+  // 40 deg from vertical: the cap 40 deg off, the mantle's top line 50: both beyond cup_max_tilt 30.
+  Run run({lying(config, 470, -15), lying(config, 485, 15, Eigen::Vector3d::UnitX()), tilted_on_floor(config, 530, 0, 40)});
+  run.run();
+  INFO("end: " << run.end_cause() << " / proof: " << run.proof_of_scan(0));
+  CHECK(run.recorder.entered("nothing_pickable"));
+  CHECK(starts_with(run.end_cause(), "inferred from scan 0: only detection"));
+  CHECK(run.controller.status().counters.scans == 1);
+  // World truth: the two picked, the leaning one still there, unmoved enough to stay refused.
+  CHECK(run.devices.inserted_in_tubes() == 2);
+  REQUIRE(run.devices.world().pile().pellets.size() == 1);
+  CHECK(run.devices.world().pile().pellets[0].pose.center_mm.x() == Approx(530).margin(1.0));
+}
+
+TEST_CASE("only_unpickable_left refuses a pellet within reach of the cup's tilt or beside the batch",
+          "[cell][empty_proof]") {
+  const CellConfig config = sim_cell_config();
+  const PickParams params = pick_params_from_config(config);
+  const auto detection_of = [&](const Placed& p) {
+    Detection det;
+    det.pose = Cylinder{p.center_mm, canonical_axis(p.axis.normalized()), 0.5 * config.pellet.diameter_mm,
+                        config.pellet.length_mm};
+    det.cls = classify_tilt(tilt_deg(det.pose.axis));
+    return det;
+  };
+  const auto cloud_of = [&](const std::vector<Detection>& dets) {
+    PointCloud cloud;
+    for (const Detection& det : dets)
+      for (const Eigen::Vector3d& p : sample_surface(det.pose, 0.4))
+        if (surface_normal_near(det.pose, p).z() > 0.3) cloud.points_base_mm.push_back(p.cast<float>());
+    return cloud;
+  };
+  const auto plan_of = [&](const std::vector<Detection>& dets) {
+    PickPlan plan;
+    plan.picks.resize(dets.size());
+    const Detection& first = dets[0];
+    plan.picks[0].pick_point_mm = first.pose.center_mm + first.pose.radius_mm * Eigen::Vector3d::UnitZ();
+    plan.picks[0].approach = Eigen::Vector3d::UnitZ();
+    plan.picks[0].pickable = true;
+    plan.batch = {0};
+    return plan;
+  };
+  const std::vector<int> passes = config.picking.scan_passes;
+  const std::vector<Detection> far = {detection_of(lying(config, 470, -15)), detection_of(tilted_on_floor(config, 530, 0, 40))};
+  const EmptyProof holds = only_unpickable_left(config, params, cloud_of(far), far, plan_of(far), passes);
+  INFO(holds.why);
+  CHECK(holds.holds);
+  // 31 deg: the cap within 2 deg of the cup's limit, a better pose estimate could make it pickable.
+  const std::vector<Detection> near_limit = {detection_of(lying(config, 470, -15)),
+                                             detection_of(tilted_on_floor(config, 530, 0, 31))};
+  CHECK_FALSE(only_unpickable_left(config, params, cloud_of(near_limit), near_limit, plan_of(near_limit), passes).holds);
+  // Leaning right beside the batch pellet: its pick may push it.
+  const std::vector<Detection> beside = {detection_of(lying(config, 500, 0)),
+                                         detection_of(tilted_on_floor(config, 500 + 0.5 * config.pellet.diameter_mm + 8, 0, 40))};
+  const EmptyProof pushed = only_unpickable_left(config, params, cloud_of(beside), beside, plan_of(beside), passes);
+  CHECK_FALSE(pushed.holds);
+  CHECK(pushed.why.find("within 2 mm") != std::string::npos);
+}
