@@ -172,3 +172,52 @@ TEST_CASE("model on scanner-model clouds: a mantle run longer than a pellet is p
     CHECK(dets[static_cast<std::size_t>(k)].observed_run_hi_mm == 0);
   }
 }
+
+namespace {
+
+// Every truth pellet found and placed along its axis by the data, within the 0.3 mm the method
+// claims for a position from a real end or a whole run (the planner allows 1 mm).
+void check_placed_by_data(const std::vector<Cylinder>& truth, double speed_mm_s) {
+  const auto dets = make_model_detector()->detect(scan(truth, speed_mm_s), detection_params(sim_cell().bin));
+  for (const auto& t : truth) {
+    const int k = nearest(dets, t);
+    REQUIRE(k >= 0);
+    const Detection& d = dets[static_cast<std::size_t>(k)];
+    CHECK((d.pose.center_mm - t.center_mm).norm() < 0.3);
+    CHECK(d.axial_position_observed);
+    CHECK(d.axial_uncertainty_mm <= 0.3);
+    // The stretch reported as its own lies on the true pellet.
+    REQUIRE(d.observed_run_hi_mm > d.observed_run_lo_mm);
+    for (double s : {d.observed_run_lo_mm, d.observed_run_hi_mm})
+      CHECK(std::abs((d.pose.center_mm + s * d.pose.axis - t.center_mm).dot(t.axis)) <= 0.5 * t.length_mm + 0.3);
+  }
+}
+
+}  // namespace
+
+TEST_CASE("model on scanner-model clouds: a parallel neighbour beside an end does not lengthen the run",
+          "[model][sim]") {
+  // From the default demo bin (seed 1): two parallel lying pellets 10.9 mm apart across, 16.9
+  // along. Each one's cylinder, extended past its end, meets the other's mantle along a line 65
+  // deg from the top: the mantle run went 6 mm on into the neighbour and both were guesses
+  // (+-3 mm, not pickable) in every scan until one of them was turned out by a recovery pass.
+  const BinSpec& bin = sim_cell().bin;
+  for (double azimuth : {0.0, -35.0, 90.0}) {
+    const double a = azimuth * std::numbers::pi / 180;
+    const Eigen::Vector2d along(std::cos(a), std::sin(a)), across(-std::sin(a), std::cos(a));
+    const Eigen::Vector2d p = Eigen::Vector2d(500, 0), q = p + 16.9 * along + 10.9 * across;
+    INFO("azimuth " << azimuth);
+    check_placed_by_data({on_floor(p.x(), p.y(), 90, azimuth, bin), on_floor(q.x(), q.y(), 90, azimuth, bin)}, 250);
+  }
+}
+
+TEST_CASE("model on scanner-model clouds: a crosswise neighbour at an end does not lengthen the run", "[model][sim]") {
+  // A pellet lying across the end of another, off to one side (its axis 10 mm from the first's
+  // line): where its mantle meets the first's extended cylinder the run went on 4-6 mm past the
+  // end. The top band of the first mantle stops at its end.
+  const BinSpec& bin = sim_cell().bin;
+  for (double side : {-1.0, 1.0}) {
+    INFO("side " << side);
+    check_placed_by_data({on_floor(495, 0, 90, 0, bin), on_floor(495 + 8 + 6.05, side * 10, 90, 90, bin)}, 250);
+  }
+}

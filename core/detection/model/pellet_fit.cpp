@@ -191,14 +191,27 @@ struct AxialPlacement {
 // An end proven real fixes the position to about this (raw-point extent against the true end).
 constexpr double kEndPlacementMm = 0.3;
 
-void place_along_axis(const HeightGrid& grid, Cylinder& cyl, const ModelParams& params, AxialPlacement& placement) {
+// The largest run of mantle points along the axis (cells on the cylinder's upper half, no gap
+// longer than max_gap), its ends refined from raw points. `min_up`: only points whose direction
+// from the axis is within acos(min_up) of the upward perpendicular count.
+struct MantleRun {
+  std::vector<std::pair<double, int>> ts;  // (t, cell) of every candidate cell, sorted by t
+  std::size_t first = 0, last = 0;         // the run within ts
+  double t_lo = 0, t_hi = 0;
+  bool valid = false;
+  double extent() const { return t_hi - t_lo; }
+};
+
+MantleRun mantle_run(const HeightGrid& grid, const Cylinder& cyl, double min_up) {
+  MantleRun run;
   const double R = cyl.radius_mm, L = cyl.length_mm;
   const Eigen::Vector3d a = cyl.axis;
+  const Eigen::Vector3d up = up_perpendicular(a);
   Cylinder longer = cyl;
   longer.length_mm = 1.5 * L + 4;
   const Eigen::Vector3d h = half_extents(longer);
   const CellBox b = box_around(grid, cyl.center_mm, h.x(), h.y());
-  std::vector<std::pair<double, int>> ts;
+  auto& ts = run.ts;
   for (int iy = b.iy0; iy <= b.iy1; ++iy)
     for (int ix = b.ix0; ix <= b.ix1; ++ix) {
       const int i = grid.index(ix, iy);
@@ -206,11 +219,12 @@ void place_along_axis(const HeightGrid& grid, Cylinder& cyl, const ModelParams& 
       const Eigen::Vector3d d = grid.point(i).cast<double>() - cyl.center_mm;
       const double t = d.dot(a);
       const Eigen::Vector3d radial = d - t * a;
-      if (std::abs(radial.norm() - R) > 0.35 || std::abs(t) > 0.75 * L + 2) continue;
-      if (radial.z() < 0) continue;
+      const double r = radial.norm();
+      if (std::abs(r - R) > 0.35 || std::abs(t) > 0.75 * L + 2) continue;
+      if (radial.z() < 0 || radial.dot(up) < min_up * r) continue;
       ts.emplace_back(t, i);
     }
-  if (ts.size() < 5) return;
+  if (ts.size() < 5) return run;
   std::sort(ts.begin(), ts.end());
   const double max_gap = std::max(1.5, 3 * grid.cell_mm());
   std::size_t best_first = 0, best_count = 0, first = 0;
@@ -223,22 +237,56 @@ void place_along_axis(const HeightGrid& grid, Cylinder& cyl, const ModelParams& 
       first = k;
     }
   }
-  if (best_count < 5) return;
-  const std::size_t best_last = best_first + best_count - 1;
-  double t_lo = ts[best_first].first, t_hi = ts[best_last].first;
+  if (best_count < 5) return run;
+  run.first = best_first;
+  run.last = best_first + best_count - 1;
+  double t_lo = ts[run.first].first, t_hi = ts[run.last].first;
   // The extreme raw points are closer to the true ends than the cell means.
   const double reach = 1.5 * grid.cell_mm();
-  for (std::size_t k = best_first; k <= best_last; ++k) {
+  for (std::size_t k = run.first; k <= run.last; ++k) {
     const auto [t_cell, i] = ts[k];
     if (t_cell > t_lo + reach && t_cell < t_hi - reach) continue;
     for (const auto& pf : grid.samples(i)) {
       const Eigen::Vector3d d = pf.cast<double>() - cyl.center_mm;
       const double t = d.dot(a);
-      if (std::abs((d - t * a).norm() - R) > 0.3) continue;
+      const Eigen::Vector3d radial = d - t * a;
+      const double r = radial.norm();
+      if (std::abs(r - R) > 0.3 || (min_up > 0 && radial.dot(up) < min_up * r)) continue;
       if (t_cell <= t_lo + reach) t_lo = std::min(t_lo, t);
       if (t_cell >= t_hi - reach) t_hi = std::max(t_hi, t);
     }
   }
+  run.t_lo = t_lo;
+  run.t_hi = t_hi;
+  run.valid = true;
+  return run;
+}
+
+// Points of the upper mantle within this angle of the top line: the band where a neighbour's
+// surface rarely meets this cylinder's (see place_along_axis).
+constexpr double kTopBandDeg = 35.0;
+
+void place_along_axis(const HeightGrid& grid, Cylinder& cyl, const ModelParams& params, AxialPlacement& placement) {
+  const double L = cyl.length_mm;
+  const Eigen::Vector3d a = cyl.axis;
+  MantleRun run = mantle_run(grid, cyl, 0.0);
+  if (!run.valid) return;
+  if (run.extent() > L + 1.0) {
+    // A run longer than a pellet usually picks up a neighbour's surface where it meets this
+    // cylinder's: a parallel pellet beside an end (offset s across: along the line at
+    // asin(s / 2R) from the top, 65 deg at s = 11 mm) or a crosswise one at an end (where
+    // |offset across| = |distance from its axis|, at least R - band beyond the end in the band).
+    // This pellet's own mantle runs through the top band over its whole visible length; the
+    // neighbour's rarely does, so the run of the band alone is the pellet's own when it is one
+    // pellet long (+1 / -0.6 mm: the whole pellet seen). Shorter, it proves nothing more than the
+    // long run did (a short band run placed from one end was 1.7 mm off). A collinear neighbour
+    // continues the band too and stays a guess.
+    MantleRun top = mantle_run(grid, cyl, std::cos(kTopBandDeg * kPiHere / 180.0));
+    if (top.valid && top.extent() <= L + 1.0 && top.extent() >= L - 0.6) run = std::move(top);
+  }
+  const auto& ts = run.ts;
+  const std::size_t best_first = run.first, best_last = run.last;
+  const double t_lo = run.t_lo, t_hi = run.t_hi;
   const double extent = t_hi - t_lo;
   const double slack = 0.5 * std::max(0.0, L - extent);  // how far the data lets the pellet slide
   double t_c;
