@@ -78,7 +78,13 @@ struct MoveRun {
     result = std::async(std::launch::async, [arguments, name] { return pelletctl(arguments, name); });
     listening = wait_until([&] { return port_taken(port); }, 20.0);
     if (listening) {
-      robot = std::make_unique<SimRobot>(robot_config(port));
+      // The port is bound in configure(); the driver answers only once activate() has locked
+      // the process's memory, which took up to ~5 s on this VM under load (pelletctl maps a lot).
+      // A KR C4 program is started once the sensor side is up; this robot starts at the bind,
+      // so its Timeout must outlast that start-up or it ends the session before the first reply.
+      auto config = robot_config(port);
+      config.timeout_cycles = 5000;
+      robot = std::make_unique<SimRobot>(config);
       robot->start();
     }
   }
