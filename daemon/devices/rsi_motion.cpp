@@ -10,6 +10,7 @@
 
 #include "core/common/error.h"
 #include "core/geometry/kuka.h"
+#include "core/motion/correction.h"
 #include "core/motion/streamer.h"
 
 namespace pelletcell::devices {
@@ -32,13 +33,19 @@ std::string pose_text(const Eigen::Isometry3d& T) {
 class MotionHandler final : public rsi::RsiCycleHandler {
  public:
   void on_cycle(const rsi::RsiCycle& cycle, rsi::RsiCommand& command) noexcept override {
-    if (cycle.cycle_in_session == 0) {
-      for (std::size_t k = 0; k < 6; ++k) start_pose_[k].store(cycle.telegram.actual_pose[k], std::memory_order_relaxed);
-      start_session_.store(cycle.session, std::memory_order_release);
+    const rsi::RobTelegram& t = cycle.telegram;
+    if (cycle.cycle_in_session == 0) begin_session(cycle);
+    note_delay(t);
+    command.fault = nullptr;
+    if (joined_session_.load(std::memory_order_relaxed) == cycle.session) {
+      // Not our session: keep the correction in force (no step) and ask the controller to end it.
+      command.cart_correction = held_;
+      command.stop = true;
+      if (probe_) probe_->on_cycle(cycle, command);
+      return;
     }
     const std::uint64_t ready = ready_.load(std::memory_order_acquire);
     CorrectionStreamer* streamer = (ready >> 1) == cycle.session ? slots_[ready & 1].load(std::memory_order_acquire) : nullptr;
-    command.fault = nullptr;
     if (streamer) {
       command.cart_correction = six_of(streamer->next_cycle());
       if (streamer->state() == StreamerState::kFault) command.fault = "the correction streamer refused a cycle (limit)";
@@ -50,7 +57,9 @@ class MotionHandler final : public rsi::RsiCycleHandler {
   }
   // The robot did not take our last correction: the driver resends it and the streamer waits.
   void on_hold(const rsi::RsiCycle& cycle, rsi::RsiCommand& command) noexcept override {
-    command.stop = end_session_.load(std::memory_order_relaxed);
+    in_time_run_.store(0, std::memory_order_relaxed);
+    command.stop = end_session_.load(std::memory_order_relaxed) ||
+                   joined_session_.load(std::memory_order_relaxed) == cycle.session;
     if (probe_) probe_->on_hold(cycle, command);
   }
 
@@ -60,6 +69,12 @@ class MotionHandler final : public rsi::RsiCycleHandler {
     for (std::size_t k = 0; k < 6; ++k) pose[k] = start_pose_[k].load(std::memory_order_relaxed);
     return pose;
   }
+  std::int64_t start_delay() const { return start_delay_.load(std::memory_order_relaxed); }
+  bool joined(std::uint64_t session) const { return joined_session_.load(std::memory_order_relaxed) == session; }
+  // Telegrams in a row of `session` that reported no late reply (0 for another session).
+  std::uint64_t in_time_run(std::uint64_t session) const {
+    return start_session() == session ? in_time_run_.load(std::memory_order_relaxed) : 0;
+  }
   // Session thread: fill the spare slot, then name it.
   void publish(std::uint64_t session, int slot, CorrectionStreamer* streamer) {
     slots_[static_cast<std::size_t>(slot)].store(streamer, std::memory_order_release);
@@ -68,18 +83,55 @@ class MotionHandler final : public rsi::RsiCycleHandler {
   void reset() {  // only while the RSI thread is stopped
     ready_.store(0);
     start_session_.store(0);
+    joined_session_.store(0);
+    in_time_run_.store(0);
     for (auto& slot : slots_) slot.store(nullptr);
   }
   void set_end_session(bool end) { end_session_.store(end, std::memory_order_relaxed); }
   void set_probe(rsi::RsiCycleHandler* probe) { probe_ = probe; }
+  void set_rsi_start(const Eigen::Isometry3d& T_base_rsi_start, bool absolute) {  // only while stopped
+    T_base_rsi_start_ = T_base_rsi_start;
+    absolute_ = absolute;
+  }
 
  private:
+  void begin_session(const rsi::RsiCycle& cycle) noexcept {
+    const rsi::RobTelegram& t = cycle.telegram;
+    for (std::size_t k = 0; k < 6; ++k) start_pose_[k].store(t.actual_pose[k], std::memory_order_relaxed);
+    // A session the controller switched on for us starts with Delay 0. One whose first telegram
+    // reports late replies ran before we heard it, and its correction in force is unknown to us
+    // but for the setpoint: with every session starting at robot.rsi_start (the KRL program), it
+    // is the correction from there to RSol. Answering zero instead would command a jump back.
+    const bool joined = t.has_delay && t.delay > 0;
+    if (joined) {
+      const rsi::Six& at = t.has_setpoint_pose ? t.setpoint_pose : t.actual_pose;
+      held_ = absolute_ ? six_of(correction_between(T_base_rsi_start_, to_isometry(frame_of(at)))) : rsi::Six{};
+    }
+    start_delay_.store(t.has_delay ? t.delay : 0, std::memory_order_relaxed);
+    joined_session_.store(joined ? cycle.session : 0, std::memory_order_relaxed);
+    in_time_run_.store(0, std::memory_order_relaxed);
+    start_session_.store(cycle.session, std::memory_order_release);
+  }
+  void note_delay(const rsi::RobTelegram& t) noexcept {
+    if (t.has_delay && t.delay > 0) {
+      in_time_run_.store(0, std::memory_order_relaxed);
+    } else {
+      in_time_run_.store(in_time_run_.load(std::memory_order_relaxed) + 1, std::memory_order_relaxed);
+    }
+  }
+
   std::array<std::atomic<double>, 6> start_pose_{};
   std::atomic<std::uint64_t> start_session_{0};
+  std::atomic<std::int64_t> start_delay_{0};
+  std::atomic<std::uint64_t> joined_session_{0};
+  std::atomic<std::uint64_t> in_time_run_{0};
   std::atomic<std::uint64_t> ready_{0};
   std::array<std::atomic<CorrectionStreamer*>, 2> slots_{};
   std::atomic<bool> end_session_{false};
   rsi::RsiCycleHandler* probe_ = nullptr;
+  Eigen::Isometry3d T_base_rsi_start_ = Eigen::Isometry3d::Identity();
+  bool absolute_ = true;
+  rsi::Six held_{};  // RSI thread only
 };
 
 }  // namespace
@@ -102,6 +154,11 @@ struct RsiMotion::Impl {
   std::uint64_t ready_session = 0;
   RsiMotionCounters counters;
   bool moving = false;
+  std::string session_note;
+  std::uint64_t refused_session = 0;  // started away from robot.rsi_start
+  std::string refused_message;
+  std::uint64_t moved_session = 0;    // the session of the last move started
+  bool end_reported = true;           // a failed move already reported that session's end
   std::atomic<std::uint64_t> stop_generation{0};
   std::atomic<std::int64_t> last_stop_ns{0};
 
@@ -120,8 +177,40 @@ struct RsiMotion::Impl {
 
   void prepare(std::uint64_t session) {
     rsi::Six start = handler.start_pose();
+    const bool joined = handler.joined(session);
+    const std::int64_t first_delay = handler.start_delay();
     if (handler.start_session() != session) return;  // another session began meanwhile: next round
     const Eigen::Isometry3d T_base_start = to_isometry(frame_of(start));
+    const Eigen::Isometry3d T_base_rsi_start = to_isometry(settings.robot.rsi_start);
+    if (joined) {
+      const std::string note = fmt::format(
+          "RSI session {} was running before we heard it (Delay {} in its first telegram, RIst {}): holding its "
+          "correction and ending it (Stop); waiting for the next session, which starts at robot.rsi_start",
+          session, first_delay, pose_text(T_base_start));
+      spdlog::warn("rsi motion: {}", note);
+      std::lock_guard lock(mutex);
+      ready_session = session;
+      session_note = note;
+      ++counters.sessions_joined;
+      return;
+    }
+    const double off_mm = translation_distance_mm(T_base_start, T_base_rsi_start);
+    const double off_deg = rotation_distance_deg(T_base_start, T_base_rsi_start);
+    if (off_mm > settings.session_start_tolerance_mm || off_deg > settings.session_start_tolerance_deg) {
+      const std::string message = fmt::format(
+          "RSI session {} started at {}, not at robot.rsi_start {} ({:.2f} mm, {:.2f} deg off, tolerance {:g} mm, "
+          "{:g} deg): the robot's KRL program must move to the RSI start pose before RSI_ON (pelletctl rsi-config)",
+          session, pose_text(T_base_start), pose_text(T_base_rsi_start), off_mm, off_deg,
+          settings.session_start_tolerance_mm, settings.session_start_tolerance_deg);
+      spdlog::error("rsi motion: {}", message);
+      std::lock_guard lock(mutex);
+      ready_session = session;
+      refused_session = session;
+      refused_message = message;
+      session_note = message;
+      ++counters.sessions_refused;
+      return;
+    }
     try {
       std::lock_guard lock(mutex);
       const int slot = 1 - published_slot;
@@ -159,26 +248,73 @@ struct RsiMotion::Impl {
     }
   }
 
-  // Waits for a streamer of the live session that is at rest; returns its session.
+  void note_waiting(const std::string& note) {
+    spdlog::warn("rsi motion: {}", note);
+    std::lock_guard lock(mutex);
+    session_note = note;
+  }
+
+  // Waits for a streamer of the live session that is at rest and whose replies are in time;
+  // returns its session. Only sessions we moved in matter: one that ends (RSITimeout, link
+  // lost, or we ended it) before any motion in it is waited out for the next.
   std::uint64_t wait_ready() {
     if (!active.load()) throw DeviceError("robot: the devices are not active");
-    if (driver.state() == rsi::RsiState::faulted) {
-      // A fault is reported once, by the move that saw it; the next move starts over.
-      spdlog::warn("rsi motion: acknowledging the RSI fault before the next move: {}", driver.status().fault_message);
-      driver.acknowledge_fault();
-    }
-    const auto deadline = after_s(settings.robot_wait_s);
+    auto deadline = after_s(settings.robot_wait_s);
+    std::uint64_t waited_out = 0, joined_seen = 0;
     while (true) {
+      const rsi::RsiState state = driver.state();
       const std::uint64_t session = driver.session();
-      if (driver.state() == rsi::RsiState::active && session != 0) {
+      bool moved_in_it = false;
+      {
         std::lock_guard lock(mutex);
-        if (CorrectionStreamer* streamer = current_locked(session); streamer && streamer->done()) return session;
+        moved_in_it = session != 0 && session == moved_session;
+      }
+      if ((state == rsi::RsiState::faulted || state == rsi::RsiState::link_lost) && !moved_in_it && session != 0 &&
+          session != waited_out) {
+        waited_out = session;
+        note_waiting(fmt::format("waiting for the next RSI session: session {} ended before any motion in it ({})",
+                                 session, state == rsi::RsiState::faulted ? driver.status().fault_message : "link lost"));
+        std::lock_guard lock(mutex);
+        ++counters.sessions_waited_out;
+        deadline = after_s(settings.next_session_wait_s);
+      }
+      if (state == rsi::RsiState::faulted) {
+        // A fault is reported once, by the move that saw it; the next move starts over.
+        spdlog::warn("rsi motion: acknowledging the RSI fault before the next move: {}", driver.status().fault_message);
+        driver.acknowledge_fault();
+      }
+      if (state == rsi::RsiState::active && session != 0) {
+        std::lock_guard lock(mutex);
+        if (session == refused_session) throw DeviceError(refused_message);
+        if (handler.joined(session) && joined_seen != session) {
+          joined_seen = session;
+          deadline = after_s(settings.next_session_wait_s);
+        }
+        CorrectionStreamer* streamer = current_locked(session);
+        if (streamer && streamer->done() &&
+            handler.in_time_run(session) >= static_cast<std::uint64_t>(std::max(settings.in_time_cycles, 1))) {
+          if (moved_session != 0 && moved_session != session && !end_reported) {
+            // The robot went back to robot.rsi_start on its own (the KRL loop) since our last
+            // move: whatever step the caller was in no longer starts where it thinks.
+            end_reported = true;
+            throw DeviceError(fmt::format(
+                "the RSI session restarted between moves (session {}, in which the robot moved, ended; session {} "
+                "started at robot.rsi_start)", moved_session, session));
+          }
+          session_note.clear();
+          return session;
+        }
       }
       if (Clock::now() > deadline) {
         const rsi::RsiStatus status = driver.status();
-        throw DeviceError(fmt::format("robot not ready within {:g} s: RSI {}{}{}", settings.robot_wait_s,
+        std::string note;
+        {
+          std::lock_guard lock(mutex);
+          note = session_note;
+        }
+        throw DeviceError(fmt::format("robot not ready within {:g} s: RSI {}{}{}{}{}", settings.robot_wait_s,
                                       rsi::to_string(status.state), status.fault_message.empty() ? "" : ": ",
-                                      status.fault_message));
+                                      status.fault_message, note.empty() ? "" : "; ", note));
       }
       std::this_thread::sleep_for(std::chrono::milliseconds(2));
     }
@@ -263,6 +399,8 @@ struct RsiMotion::Impl {
         throw;
       }
       moving = true;
+      moved_session = session;
+      end_reported = false;
     }
     struct NotMoving {
       Impl& impl;
@@ -282,6 +420,7 @@ struct RsiMotion::Impl {
       std::lock_guard lock(mutex);
       if (CorrectionStreamer* streamer = current_locked(session)) streamer->request_stop();
       ++counters.moves_failed;
+      end_reported = true;  // this failure is the report of the session's end or loss
       throw;
     }
     std::lock_guard lock(mutex);
@@ -302,6 +441,7 @@ void RsiMotion::configure(const RsiMotionSettings& settings) {
   if (impl_->configured) impl_->driver.cleanup();
   impl_->driver.configure(impl_->settings.driver);
   impl_->handler.set_probe(settings.cycle_probe);
+  impl_->handler.set_rsi_start(to_isometry(settings.robot.rsi_start), settings.robot.absolute_corrections);
   impl_->configured = true;
 }
 
@@ -314,6 +454,10 @@ void RsiMotion::activate() {
     std::lock_guard lock(impl_->mutex);
     impl_->ready_session = 0;
     impl_->slot_session = {0, 0};
+    impl_->refused_session = 0;
+    impl_->moved_session = 0;
+    impl_->end_reported = true;
+    impl_->session_note.clear();
   }
   impl_->quit = false;
   impl_->session_thread = std::thread([this] { impl_->session_loop(); });
@@ -406,6 +550,7 @@ RsiMotionStatus RsiMotion::status() const {
   status.ready_session = impl_->ready_session;
   status.moving = impl_->moving;
   status.counters = impl_->counters;
+  status.session_note = impl_->session_note;
   return status;
 }
 

@@ -3,11 +3,19 @@
 // a CorrectionStreamer's correction into every reply, and blocking moves planned off the RSI
 // thread. All poses here are FLANGE poses in the base frame (RSI runs in tool 0).
 //
-// Sessions: every RSI session starts at a new pose (the KRL loop restarts RSI where the robot
-// stands). The handler remembers the first RIst of each session; a non-real-time session thread
-// then builds a streamer for that start pose in the spare one of two slots and publishes it with
-// one atomic store (session and slot packed). Until it is published, the handler answers with a
-// zero correction (the robot holds still). The RSI thread never allocates, locks or logs.
+// Sessions: the KRL program of `pelletctl rsi-config` takes the robot back to robot.rsi_start
+// before every RSI_ON (docs/daemon.md, "Where an RSI session starts"). The handler remembers the
+// first RIst of each session; a non-real-time session thread checks it against robot.rsi_start
+// (a session that starts elsewhere is refused: every move fails naming both poses) and builds a
+// streamer for it in the spare one of two slots, published with one atomic store (session and
+// slot packed). Until it is published, the handler answers with a zero correction (the robot
+// holds still). A session that was already running when we first heard it (its first telegram
+// reports late replies: a dead daemon's, or ours from before a long stall) is not ours to move
+// in: we do not know the correction in force beyond what RSol says, so the handler holds that
+// one (no step) and sends Stop until the controller ends it; the next one starts at
+// robot.rsi_start. A move starts only on a session whose replies are in time, and a session that
+// ends before a move was commanded in it is waited out, not a fault. The RSI thread never
+// allocates, locks or logs.
 #include <Eigen/Geometry>
 #include <atomic>
 #include <cstdint>
@@ -31,6 +39,14 @@ struct RsiMotionSettings {
   double timeout_margin_s = 1.0;    // a move may take its planned duration * 1.2 + this
   double robot_wait_s = 3.0;        // a move waits this long for an RSI session to be ready
   double stop_wait_s = 3.0;         // after stop_motion(): wait this long for the robot to rest
+  // A session that ended (or was ended) before any motion in it: wait this long for the next
+  // (the controller's restart gap plus the KRL program's way back to robot.rsi_start).
+  double next_session_wait_s = 30.0;
+  // A session's first RIst must be this close to robot.rsi_start.
+  double session_start_tolerance_mm = 1.0;
+  double session_start_tolerance_deg = 0.1;
+  // A move starts only after this many telegrams in a row reported no late reply (Delay 0).
+  int in_time_cycles = 10;
   // Called on the RSI thread after the motion handler, every cycle (tests, monitoring): on_cycle,
   // or on_hold on a cycle the driver holds (the robot missed a reply; see rsi::RsiCycleHandler).
   // Must obey the RSI thread's rules. Not owned.
@@ -43,6 +59,9 @@ struct RsiMotionCounters {
   std::uint64_t moves_failed = 0;   // DeviceError during the move
   std::uint64_t moves_interrupted = 0;
   std::uint64_t streamers_built = 0;  // one per RSI session seen
+  std::uint64_t sessions_refused = 0;  // started away from robot.rsi_start
+  std::uint64_t sessions_joined = 0;   // already running when first heard: held and ended (Stop)
+  std::uint64_t sessions_waited_out = 0;  // ended before any motion in them: waited for the next
 };
 
 struct RsiMotionStatus {
@@ -50,6 +69,8 @@ struct RsiMotionStatus {
   std::uint64_t ready_session = 0;  // the session the published streamer belongs to (0: none)
   bool moving = false;
   RsiMotionCounters counters;
+  // What the next move waits for or why sessions are refused ("" when a session is ready).
+  std::string session_note;
 };
 
 class RsiMotion {
@@ -69,7 +90,8 @@ class RsiMotion {
   // Straight line + slerp from where the robot rests to the goal, at most `speed_mm_s`
   // (capped at robot.max_speed_mm_s). Blocks until done and RIst is within tolerance.
   // Throws LimitError (refused goal or speed <= 0; nothing moved), DeviceError (no robot, link
-  // lost, RSI fault, session restarted mid-move, timeout), MotionInterrupted (stop_motion()).
+  // lost, RSI fault, session restarted mid-move, a session started away from robot.rsi_start,
+  // timeout), MotionInterrupted (stop_motion()).
   void move_linear(const Eigen::Isometry3d& T_base_flange_goal, double speed_mm_s);
   // Any trajectory that starts where the robot rests (e.g. a scanning sweep); same waiting and
   // errors. The goal is trajectory.goal_pose().

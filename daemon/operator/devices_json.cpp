@@ -32,6 +32,7 @@ std::string devices_status_json(const devices::DevicesStatus& s) {
                {"fault", rsi::to_string(rsi.fault)},
                {"fault_message", rsi.fault_message},
                {"moving", s.rsi.moving},
+               {"session_note", s.rsi.session_note},  // what a move waits for, or why a session is refused
                {"realtime_scheduling", rsi.realtime_scheduling},
                {"memory_locked", rsi.memory_locked}}},
       {"gripper", {{"state", gripper::to_string(s.gripper.state)},

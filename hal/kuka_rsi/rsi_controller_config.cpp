@@ -2,7 +2,10 @@
 
 #include <arpa/inet.h>
 
+#include <Eigen/Geometry>
 #include <cctype>
+#include <cmath>
+#include <iomanip>
 #include <sstream>
 
 #include "core/common/error.h"
@@ -99,6 +102,19 @@ std::vector<ConfigElement> elements(std::string_view xml, std::string_view list)
   return out;
 }
 
+std::string frame_text(const KukaFrame& f) {
+  std::ostringstream out;
+  out << std::fixed << std::setprecision(3) << "{X " << f.x_mm << ", Y " << f.y_mm << ", Z " << f.z_mm << ", A "
+      << f.a_deg << ", B " << f.b_deg << ", C " << f.c_deg << "}";
+  return out.str();
+}
+
+std::string number(double v, int decimals = 3) {
+  std::ostringstream out;
+  out << std::fixed << std::setprecision(decimals) << v;
+  return out.str();
+}
+
 const char* kCartKeys[] = {"X", "Y", "Z", "A", "B", "C"};
 const char* kAxisKeys[] = {"A1", "A2", "A3", "A4", "A5", "A6"};
 
@@ -120,6 +136,33 @@ void validate(const ControllerConfigSettings& s) {
     throw ConfigError("rsi-config: neither a Cartesian nor an axis correction element is configured");
   }
   if (s.timeout_cycles < 1) throw ConfigError("rsi-config: timeout must be >= 1 cycle");
+}
+
+RsiReturnPath return_path_from(const CellConfig& cell) {
+  RsiReturnPath p;
+  p.rsi_start = cell.robot.rsi_start;
+  p.T_flange_tcp = cell.gripper.T_flange_tcp;
+  p.safe_z_mm = cell.picking.transfer_height_mm;
+  p.retract_mm = cell.picking.approach_distance_mm;
+  p.slow_mm_s = cell.picking.approach_speed_mm_s;
+  p.fast_mm_s = 0.8 * cell.robot.max_speed_mm_s;
+  p.turn_deg_s = cell.robot.max_angular_speed_deg_s;
+  validate(p);
+  return p;
+}
+
+void validate(const RsiReturnPath& p) {
+  for (const double v : {p.slow_mm_s, p.fast_mm_s, p.turn_deg_s}) {
+    if (!(v > 0) || !std::isfinite(v)) throw ConfigError("rsi return path: speeds must be > 0");
+  }
+  if (!(p.retract_mm >= 0) || !std::isfinite(p.safe_z_mm)) {
+    throw ConfigError("rsi return path: retract must be >= 0 and the safe height finite");
+  }
+  const double cup_z = (to_isometry(p.rsi_start) * to_isometry(p.T_flange_tcp)).translation().z();
+  if (cup_z < p.safe_z_mm - 1e-6) {
+    throw ConfigError("robot.rsi_start puts the cup at z " + number(cup_z, 1) + ", below picking.transfer_height " +
+                      number(p.safe_z_mm, 1) + ": the way back to the RSI start pose would leave the safe height");
+  }
 }
 
 std::string send_tag_element(std::string_view tag) {
@@ -166,6 +209,8 @@ std::string ethernet_config_xml(const ControllerConfigSettings& s) {
 
 std::string krl_program(const ControllerConfigSettings& s) {
   validate(s);
+  const RsiReturnPath& r = s.return_path;
+  validate(r);
   const char* mode = s.absolute ? "#ABSOLUTE" : "#RELATIVE";
   const char* ipo = s.cycle_ms == 4 ? "#IPO_FAST" : "#IPO";
   std::ostringstream out;
@@ -176,16 +221,49 @@ std::string krl_program(const ControllerConfigSettings& s) {
       << "; The RSI context " << s.name << ".rsix (made in RSIVisual) holds the ETHERNET object\n"
       << "; (config " << s.name << ".xml, Timeout " << s.timeout_cycles << ", Precision " << s.precision
       << ") and the POSCORR correction limits; pelletcell stays inside them.\n"
-      << "DECL INT ret\nDECL INT CONTID\n\n"
-      << "; Move to the RSI start pose: corrections are offsets from where RSI is switched on.\n"
-      << "PTP XRSI_START\n\n"
+      << "DECL INT ret\nDECL INT CONTID\nDECL POS XRSI_START\nDECL FRAME TOOL_CUP\n"
+      << "DECL POS P_CUP\nDECL POS P_UP\nDECL POS P_START_CUP\nDECL REAL SAFE_Z\n\n"
+      << "; Every RSI session starts here (robot.rsi_start, flange in BASE): the sensor side plans\n"
+      << "; from it and the correction limits count from it; pelletcelld checks each session's first RIst.\n"
+      << "XRSI_START = " << frame_text(r.rsi_start) << "\n"
+      << "; The suction cup (gripper.T_flange_tcp), tool of the way back.\n"
+      << "TOOL_CUP = " << frame_text(r.T_flange_tcp) << "\n"
+      << "; Cup height clear of the bin walls, the pile and the tubes (picking.transfer_height).\n"
+      << "SAFE_Z = " << number(r.safe_z_mm) << "\n"
+      << "P_START_CUP = XRSI_START : TOOL_CUP\n\n"
       << "ret = RSI_CREATE(\"" << s.name << ".rsix\", CONTID, TRUE)\n"
-      << "IF (ret <> RSIOK) THEN\n  HALT\nENDIF\n"
-      << "ret = RSI_ON(" << mode << ", " << ipo << ")\n"
       << "IF (ret <> RSIOK) THEN\n  HALT\nENDIF\n\n"
-      << "; Sensor-guided motion until the sensor sends Stop = 1 (or RSI stops on a fault).\n"
-      << "RSI_MOVECORR()\n\n"
-      << "ret = RSI_OFF()\n"
+      << "LOOP\n"
+      << "  ; Back to the start pose before every RSI_ON, from wherever the last session left the\n"
+      << "  ; robot, maybe with a part on the cup (the outputs keep the vacuum): below SAFE_Z back out\n"
+      << "  ; along the cup axis (the approach line of a pick, the axis of a tube) if that raises the\n"
+      << "  ; cup, rise straight up to SAFE_Z, then a straight line to the start pose (the cup stays\n"
+      << "  ; at or above SAFE_Z: both ends are).\n"
+      << "  $TOOL = TOOL_CUP\n"
+      << "  $VEL.ORI1 = " << number(r.turn_deg_s, 1) << "\n"
+      << "  $VEL.ORI2 = " << number(r.turn_deg_s, 1) << "\n"
+      << "  $VEL.CP = " << number(r.slow_mm_s / 1000.0) << "  ; m/s (picking.approach_speed)\n"
+      << "  P_CUP = $POS_ACT\n"
+      << "  IF P_CUP.Z < SAFE_Z THEN\n"
+      << "    P_UP = P_CUP : {X 0.000, Y 0.000, Z " << number(-r.retract_mm) << ", A 0.000, B 0.000, C 0.000}\n"
+      << "    IF P_UP.Z > P_CUP.Z THEN\n"
+      << "      LIN P_UP\n"
+      << "      P_CUP = $POS_ACT\n"
+      << "    ENDIF\n"
+      << "    IF P_CUP.Z < SAFE_Z THEN\n"
+      << "      P_CUP.Z = SAFE_Z\n"
+      << "      LIN P_CUP\n"
+      << "    ENDIF\n"
+      << "  ENDIF\n"
+      << "  $VEL.CP = " << number(r.fast_mm_s / 1000.0) << "  ; m/s (0.8 robot.max_speed)\n"
+      << "  LIN P_START_CUP\n"
+      << "  $TOOL = $NULLFRAME  ; RSI runs in tool 0: RIst and RKorr are flange poses\n\n"
+      << "  ret = RSI_ON(" << mode << ", " << ipo << ")\n"
+      << "  IF (ret <> RSIOK) THEN\n    HALT\n  ENDIF\n"
+      << "  ; Sensor-guided motion until the sensor sends Stop = 1 (or RSI stops on a fault).\n"
+      << "  RSI_MOVECORR()\n"
+      << "  ret = RSI_OFF()\n"
+      << "ENDLOOP\n\n"
       << "ret = RSI_DELETE(CONTID)\n"
       << "END\n";
   return out.str();

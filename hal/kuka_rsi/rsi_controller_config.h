@@ -8,9 +8,32 @@
 #include <string_view>
 #include <vector>
 
+#include "core/config/cell_config.h"
+#include "core/geometry/kuka.h"
 #include "hal/kuka_rsi/rsi_telegram.h"
 
 namespace pelletcell::rsi {
+
+// How the KRL program brings the robot back to the RSI start pose before every RSI_ON, so that
+// every session starts at robot.rsi_start (docs/daemon.md, "Where an RSI session starts"):
+// below safe_z the cup first backs out along its own axis (the approach line of a pick, the axis
+// of a tube) by retract_mm, if that raises it, then rises straight up to safe_z, then moves
+// (cup tool, straight line, so never below safe_z) to the start pose. Written into the program by
+// krl_program() and played by the simulated robot (sim_hal/robot) from the same values.
+struct RsiReturnPath {
+  KukaFrame rsi_start{500, 0, 500, 0, 0, 180};  // flange pose, base frame (robot.rsi_start)
+  KukaFrame T_flange_tcp{80, 0, 150, 0, 0, 0};  // the cup: tool of the return moves
+  double safe_z_mm = 300;   // cup height clear of walls, pile and tubes (picking.transfer_height)
+  double retract_mm = 30;   // picking.approach_distance
+  double slow_mm_s = 50;    // retract and rise (picking.approach_speed)
+  double fast_mm_s = 200;   // to the start pose (0.8 robot.max_speed: the controller's transfer speed)
+  double turn_deg_s = 45;   // robot.max_angular_speed
+};
+
+// From the cell config. ConfigError when the start pose puts the cup below safe_z (the last
+// segment would then leave the safe height) or a speed is not positive.
+RsiReturnPath return_path_from(const CellConfig& cell);
+void validate(const RsiReturnPath& path);
 
 struct ControllerConfigSettings {
   std::string sensor_ip = "127.0.0.1";  // the sensor PC, where the controller sends
@@ -23,6 +46,7 @@ struct ControllerConfigSettings {
   bool send_setpoints = true;   // also send RSol / ASPos
   std::string name = "pelletcell_rsi";  // file names and the KRL DEF name
   RsiTelegramNames names;
+  RsiReturnPath return_path;    // the way back to the start pose before every RSI_ON
 };
 
 // Throws ConfigError for values the controller would refuse (cycle, port, empty names).

@@ -58,6 +58,7 @@ SimRobotConfig robot_config(const SimCellSettings& s) {
   c.max_correction_deg = robot.max_correction_deg;
   c.realtime = s.realtime_robot;
   c.names = rsi::telegram_names_from(robot.telegram);  // the controller and the daemon agree on names
+  c.return_path = rsi::return_path_from(s.config);     // the KRL program of pelletctl rsi-config
   return c;
 }
 
@@ -341,16 +342,17 @@ void SimCellServer::Impl::supervisor_loop() {
       robot_stopped_ns = now;
     }
     if (!robot_running && now - robot_stopped_ns >= ms_to_ns(settings.rsi_restart_ms)) {
+      // The KRL loop first takes the way back to robot.rsi_start, then switches RSI on there.
       const KukaFrame at = robot.tcp_pose();
-      robot.set_start_pose(at);
       const std::uint64_t ipoc = next_first_ipoc(session_first_ipoc, robot_started_ns, robot_stopped_ns);
       robot.start(ipoc);
       session_first_ipoc = ipoc;
       robot_started_ns = now;
       rsi_sessions.fetch_add(1);
       robot_running = true;
-      spdlog::info("rsi: session started at IPOC {} from ({:.3f}, {:.3f}, {:.3f}, {:.3f}, {:.3f}, {:.3f})", ipoc, at.x_mm,
-                   at.y_mm, at.z_mm, at.a_deg, at.b_deg, at.c_deg);
+      spdlog::info("rsi: session started: the way back from ({:.3f}, {:.3f}, {:.3f}, {:.3f}, {:.3f}, {:.3f}) to "
+                   "robot.rsi_start, then RSI_ON (IPOC from {})", at.x_mm, at.y_mm, at.z_mm, at.a_deg, at.b_deg,
+                   at.c_deg, ipoc);
     }
 
     double down_ms = 0;

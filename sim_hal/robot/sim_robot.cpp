@@ -185,9 +185,67 @@ struct SimRobot::Impl {
     counters.kernel_timestamps = kernel_timestamps;
   }
 
+  // The KRL program's way back to the start pose before RSI_ON (rsi::RsiReturnPath, the same
+  // rules as krl_program()), one pose per interpolation cycle, nothing sent. The TCP moves, so a
+  // part on the cup moves with it in the world. False when stop() came first.
+  bool return_to_start(std::int64_t& deadline, std::uint64_t& ipoc) {
+    const rsi::RsiReturnPath& r = *config.return_path;
+    const Eigen::Isometry3d T_flange_cup = to_isometry(r.T_flange_tcp);
+    Eigen::Isometry3d T_base_cup;
+    {
+      std::lock_guard lock(mutex);
+      T_base_cup = tcp * T_flange_cup;
+    }
+    struct Leg {
+      Eigen::Isometry3d T_base_cup;
+      double mm_s;
+    };
+    std::vector<Leg> legs;
+    Eigen::Isometry3d last = T_base_cup;
+    if (last.translation().z() < r.safe_z_mm) {
+      const Eigen::Isometry3d up = last * Eigen::Translation3d(0, 0, -r.retract_mm);
+      if (up.translation().z() > last.translation().z()) legs.push_back({last = up, r.slow_mm_s});
+      if (last.translation().z() < r.safe_z_mm) {
+        last.translation().z() = r.safe_z_mm;
+        legs.push_back({last, r.slow_mm_s});
+      }
+    }
+    legs.push_back({to_isometry(r.rsi_start) * T_flange_cup, r.fast_mm_s});
+    const double dt = static_cast<double>(config.cycle_ms) / 1000.0;
+    const std::int64_t cycle_ns = config.cycle_ms * kNsPerMs;
+    std::uint64_t ticks = 0;
+    Eigen::Isometry3d from = T_base_cup;
+    for (const Leg& leg : legs) {
+      const double mm = (leg.T_base_cup.translation() - from.translation()).norm();
+      const Eigen::Quaterniond q_from(from.linear()), q_to(leg.T_base_cup.linear());
+      const double deg = rad_to_deg(q_from.angularDistance(q_to));
+      const auto steps = static_cast<int>(std::ceil(std::max(mm / leg.mm_s, deg / r.turn_deg_s) / dt - 1e-9));
+      for (int k = 1; k <= steps; ++k) {
+        sleep_until(deadline);
+        deadline += cycle_ns;
+        ipoc += static_cast<std::uint64_t>(config.cycle_ms);
+        if (!running.load()) return false;
+        const double s = static_cast<double>(k) / steps;
+        Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+        T.translation() = from.translation() + s * (leg.T_base_cup.translation() - from.translation());
+        T.linear() = q_from.slerp(s, q_to).normalized().toRotationMatrix();
+        std::lock_guard lock(mutex);
+        tcp = T * T_flange_cup.inverse();
+        counters.return_cycles = ++ticks;
+      }
+      from = leg.T_base_cup;
+    }
+    std::lock_guard lock(mutex);
+    tcp = to_isometry(r.rsi_start);  // exactly, not up to the rounding of the last step
+    return true;
+  }
+
   void loop(std::uint64_t first_ipoc) {
     setup_thread();
     const std::int64_t cycle_ns = config.cycle_ms * kNsPerMs;
+    std::int64_t deadline = monotonic_ns();
+    std::uint64_t ipoc = first_ipoc;
+    if (config.return_path && !return_to_start(deadline, ipoc)) return;
     Eigen::Isometry3d start;
     {
       std::lock_guard lock(mutex);
@@ -198,12 +256,10 @@ struct SimRobot::Impl {
     Eigen::Isometry3d actual = start;
     std::int64_t delay = 0;
     std::uint64_t total_late = 0;
-    std::uint64_t ipoc = first_ipoc;
     std::vector<char> out(8192), previous(8192), in(rsi::kMaxTelegramBytes);
     std::size_t previous_size = 0;
     rsi::SenTelegram reply;
     rsi::RobTelegram rob;
-    std::int64_t deadline = monotonic_ns();
     std::array<std::uint64_t, 16> answered{};  // recent IPOCs that got a reply, to spot repeats
     std::size_t answered_next = 0;
     ReplyJudge judge({cycle_ns, std::int64_t{config.on_time_tolerance_us} * 1000});
@@ -227,7 +283,25 @@ struct SimRobot::Impl {
         delay_now_us = delay_us;
       }
       const std::int64_t next_deadline = deadline + cycle_ns;
-      if (silence) {  // the interpolation clock runs on, nothing is sent or judged
+      if (silence) {
+        // The interpolation clock runs on and nothing is sent, so no reply can come: the cycle is
+        // late like any unanswered one, and a silence of Timeout cycles ends the session with
+        // RSITimeout (it used to go on unjudged; after a silence past Timeout the sensor side
+        // rightly took the next telegram for a new session and answered zero, a step back to
+        // the start pose that tripped the correction step limit).
+        ++delay;
+        ++total_late;
+        if (!config.holdon && config.absolute) correction = rsi::Six{};
+        {
+          std::lock_guard lock(mutex);
+          counters.delay = delay;
+          counters.max_delay = std::max(counters.max_delay, delay);
+        }
+        const std::uint64_t counted = config.timeout_counts_consecutive ? static_cast<std::uint64_t>(delay) : total_late;
+        if (counted >= static_cast<std::uint64_t>(config.timeout_cycles)) {
+          finish(SimStopReason::rsi_timeout);
+          return;
+        }
         ipoc += static_cast<std::uint64_t>(config.cycle_ms);
         deadline = next_deadline;
         continue;
@@ -414,6 +488,10 @@ SimRobot::SimRobot(SimRobotConfig config) : impl_(std::make_unique<Impl>()) {
   if (config.spin_us < 0 || config.spin_us * 2 >= config.cycle_ms * 1000) {
     throw ConfigError("sim robot: spin_us must be >= 0 and below half the cycle");
   }
+  if (config.return_path) {
+    rsi::validate(*config.return_path);
+    config.start_pose = config.return_path->rsi_start;
+  }
   impl_->config = std::move(config);
   impl_->tcp = to_isometry(impl_->config.start_pose);
   impl_->open_socket();
@@ -435,7 +513,8 @@ void SimRobot::start(std::uint64_t first_ipoc) {
     impl_->fault_cycles = {};  // injections belong to the session they were made in
     impl_->record.clear();
     impl_->record.reserve(impl_->config.record_capacity);
-    impl_->tcp = to_isometry(impl_->config.start_pose);
+    // With the way back, the robot stands where the last session left it until it has taken it.
+    if (!impl_->config.return_path) impl_->tcp = to_isometry(impl_->config.start_pose);
   }
   char drain[2048];
   while (recv(impl_->fd, drain, sizeof(drain), MSG_DONTWAIT) >= 0) {
@@ -460,6 +539,7 @@ bool SimRobot::running() const { return impl_->running.load(); }
 void SimRobot::set_start_pose(const KukaFrame& pose) {
   std::lock_guard lock(impl_->mutex);
   impl_->config.start_pose = pose;
+  if (impl_->config.return_path) impl_->config.return_path->rsi_start = pose;  // the program's start pose
 }
 
 KukaFrame SimRobot::tcp_pose() const {

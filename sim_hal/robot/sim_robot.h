@@ -6,10 +6,12 @@
 #include <array>
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "core/geometry/kuka.h"
+#include "hal/kuka_rsi/rsi_controller_config.h"
 #include "hal/kuka_rsi/rsi_telegram.h"
 
 namespace pelletcell::sim {
@@ -44,6 +46,11 @@ struct SimRobotConfig {
   // full cycle from the actual send to answer it (ReplyJudge).
   int on_time_tolerance_us = 500;
   rsi::RsiTelegramNames names;
+  // The KRL loop program of `pelletctl rsi-config`: before each session's RSI_ON the robot takes
+  // this way back (at its speeds, sending nothing, the IPOC clock running on) to
+  // return_path->rsi_start, which then is the start pose. Unset: start() puts the robot at
+  // start_pose at once (the stand-alone robot and the link tests).
+  std::optional<rsi::RsiReturnPath> return_path;
 };
 
 enum class SimStopReason : std::uint8_t {
@@ -101,6 +108,7 @@ struct SimRobotCounters {
   rsi::Six trip_from{};
   rsi::Six trip_to{};
   bool running = false;
+  std::uint64_t return_cycles = 0;  // cycles the way back to the start pose took before RSI_ON
 };
 
 // One cycle as the controller saw it, for smoothness checks.
@@ -125,13 +133,14 @@ class SimRobot {
   SimRobot(const SimRobot&) = delete;
   SimRobot& operator=(const SimRobot&) = delete;
 
-  // Starts a new RSI session from the start pose (and the given first IPOC when non-zero).
-  // A running session is stopped first. Throws DeviceError when the socket cannot be made.
+  // Starts a new RSI session from the start pose (and the given first IPOC when non-zero), after
+  // the way back to it when config.return_path is set (the first telegram then leaves when the
+  // robot is there). A running session is stopped first. Throws DeviceError when the socket cannot be made.
   void start(std::uint64_t first_ipoc = 0);
   void stop();  // like an E-stop: the stream simply ends
   bool running() const;
 
-  void set_start_pose(const KukaFrame& pose);  // for the next start()
+  void set_start_pose(const KukaFrame& pose);  // for the next start() (and the way back's goal)
   KukaFrame tcp_pose() const;                  // the actual TCP pose, base frame
   SimRobotCounters counters() const;
   std::vector<SimCycleRecord> record() const;  // the current session, oldest first

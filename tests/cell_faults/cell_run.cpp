@@ -87,22 +87,7 @@ CellRun::~CellRun() {
   if (sim_) sim_->stop(10);
 }
 
-void CellRun::start_daemon() {
-  // A daemon that met a dying RSI session (its driver faulted on RSITimeout and stops every later
-  // session until a reset) is stopped and started again, as a supervisor would.
-  constexpr int kAttempts = 3;
-  for (int attempt = 1;; ++attempt) {
-    try {
-      launch_daemon();
-      return;
-    } catch (const std::runtime_error&) {
-      if (attempt == kAttempts || !sim_) throw;
-      events_.reset();
-      client_.reset();
-      daemon_->stop(10);
-    }
-  }
-}
+void CellRun::start_daemon() { launch_daemon(); }
 
 void CellRun::launch_daemon() {
   events_.reset();
@@ -113,10 +98,7 @@ void CellRun::launch_daemon() {
                                "--run-dir", dir_},
       daemon_log_, false);
   connect_daemon();
-  if (sim_) {
-    wait_for_devices();
-    wait_for_live_rsi_session();
-  }
+  if (sim_) wait_for_devices();
 }
 
 std::size_t CellRun::sim_log_count(const char* line) const {
@@ -124,19 +106,6 @@ std::size_t CellRun::sim_log_count(const char* line) const {
   std::size_t n = 0;
   for (auto at = log.find(line); at != std::string::npos; at = log.find(line, at + 1)) ++n;
   return n;
-}
-
-// Live: no session of the robot has ended for longer than its RSI timeout (100 cycles, 400 ms)
-// while the daemon's RSI state stayed active.
-void CellRun::wait_for_live_rsi_session() {
-  const auto started = Clock::now();
-  while (since(started) < kDevicesTimeoutS) {
-    const std::size_t ended = sim_log_count(kSessionEnded);
-    std::this_thread::sleep_for(std::chrono::milliseconds(600));
-    const std::string rsi = status().at("devices").at("rsi").value("state", "");
-    if (rsi == "active" && sim_log_count(kSessionEnded) == ended) return;
-  }
-  throw std::runtime_error("no RSI session stayed up with the restarted daemon\n" + logs());
 }
 
 void CellRun::connect_daemon() {
@@ -224,13 +193,14 @@ json CellRun::wait_for_event(const std::function<bool(const json&)>& match, doub
                            what);
 }
 
-void CellRun::kill_daemon() {
+void CellRun::kill_daemon(bool wait_for_session_end) {
   const auto sessions_ended = [this] { return sim_log_count(kSessionEnded); };
   const std::size_t ended_before = sessions_ended();
   events_.reset();
   client_.reset();
   daemon_->send(SIGKILL);
   daemon_->wait_exit(10);
+  if (!wait_for_session_end) return;
   const auto killed = Clock::now();
   while (sessions_ended() == ended_before) {
     if (since(killed) > 10) throw std::runtime_error("the robot's RSI session did not end after the kill\n" + logs());

@@ -59,15 +59,14 @@ class CellRun {
   nlohmann::json wait_for_event(const std::function<bool(const nlohmann::json&)>& match, double timeout_s,
                                 const std::string& what);
 
-  // SIGKILL, reaped; the socket file stays behind like after a crash. Then waits until the
-  // simulated robot has ended the RSI session the dead daemon left (RSITimeout, 100 cycles): a
-  // daemon started into that dying session has its first move fault with RSITimeout (see
-  // docs/daemon.md, "Faults, end to end").
-  void kill_daemon();
-  // Same config and state directory; waits for the socket and the devices, and after a kill
-  // for an RSI session the new daemon keeps alive (the robot restarts its session every ~0.9 s
-  // while nobody answers; one that started before the daemon was up dies in RSITimeout). A daemon
-  // whose driver faulted on such a session is stopped and started again (3 attempts).
+  // SIGKILL, reaped; the socket file stays behind like after a crash. With
+  // wait_for_session_end, then waits until the simulated robot has ended the RSI session the
+  // dead daemon left (RSITimeout, 100 cycles), as an operator would; without, the caller may
+  // restart the daemon into that dying session at once, as a supervisor does (the daemon must
+  // wait for the next session by itself: docs/daemon.md, "Where an RSI session starts").
+  void kill_daemon(bool wait_for_session_end = true);
+  // Same config and state directory; waits for the socket and the devices (RSI active), once:
+  // a daemon that cannot cope with the session it meets is a failure, not retried.
   void start_daemon();
   // `shutdown` to the daemon (waits for its exit), then SIGTERM to the simulator, which writes its
   // final truth. Returns the daemon's exit ("exit 0", ...).
@@ -89,7 +88,6 @@ class CellRun {
   void launch_daemon();
   void connect_daemon();
   void wait_for_devices();
-  void wait_for_live_rsi_session();
   std::size_t sim_log_count(const char* line) const;
 
   CellRunOptions options_;

@@ -5,7 +5,6 @@
 #include <exception>
 #include <filesystem>
 #include <string>
-#include <vector>
 
 #include "tests/cell_faults/cell_run.h"
 
@@ -35,34 +34,6 @@ inline Status wait_for_end(CellRun& run, double timeout_s = 240) {
         return state == "bin_empty" || state == "faulted" || state == "nothing_pickable" || state == "tubes_full";
       },
       timeout_s, "the end of the run");
-}
-
-// The known limit (docs/daemon.md, "Faults, end to end"): after an RSI session restarted away from
-// robot.rsi_start (a daemon restart, or the robot's own restart after a correction step trip) a
-// move the controller planned from robot.rsi_start is refused by the session's correction limit.
-inline bool known_reach_fault(const Status& end) {
-  return end.value("state", "") == "faulted" &&
-         end.value("fault", "").find("robot.max_correction_angle") != std::string::npos;
-}
-
-// A run the known reach fault ended: every pellet is in the bin, in a tube or on the cup (none
-// lost or dropped), and the daemon's counts agree with the world so far, tube by tube.
-inline void finish_and_check_counts_so_far(CellRun& run) {
-  const nlohmann::json truth = run.truth();
-  const std::string daemon_end = run.finish();
-  INFO(run.logs() << "\ntruth: " << truth.dump());
-  CHECK(truth.at("in_bin").get<int>() + truth.at("events").at("inserted").get<int>() +
-            (truth.at("held").is_null() ? 0 : 1) ==
-        truth.at("pellets_initial").get<int>());
-  CHECK(daemon_end == "exit 0");
-  const nlohmann::json stats = run.final_stats();
-  INFO("stats: " << stats.dump());
-  CHECK(stats.at("inserted") == truth.at("events").at("inserted"));
-  CHECK(stats.at("dropped") == 0);
-  std::vector<int> truth_tubes;
-  for (const auto& tube : truth.at("tubes")) truth_tubes.push_back(static_cast<int>(tube.size()));
-  CHECK(stats.at("tubes").get<std::vector<int>>() == truth_tubes);
-  CHECK(truth.at("lost").empty());
 }
 
 // Runs a test body; an exception (a wait that timed out, a refused command) fails the test with

@@ -2,13 +2,10 @@
 // the same state directory. The simulated coupler keeps the vacuum on, so the part stays on the
 // cup; the journal's open step ("held") is resolved with the gripper's reading: the pellet is
 // inserted once, not forgotten and not picked again; the counts survive the restart and equal the
-// simulator's truth at the end.
-//
-// Known and not fixed (docs/daemon.md, "Faults, end to end"): the robot's next RSI session starts
-// where it stands, its correction limits (robot.max_correction_angle) count from there, but the
-// controller plans its reach from robot.rsi_start; after a restart with the cup turned, a later
-// move can be refused ("target refused: robot.max_correction_angle ..."). When that fault ends
-// the run, the test still requires exact counts and the part kept on the cup, and warns.
+// simulator's truth at the end. The robot's next RSI session starts at robot.rsi_start after the
+// KRL program's way back, carrying the part, so the reach the controller plans from there holds
+// (docs/daemon.md, "Where an RSI session starts"; before, a session restarted with the cup turned
+// and a later move was refused by robot.max_correction_angle).
 #include <catch2/catch.hpp>
 #include <chrono>
 #include <thread>
@@ -22,9 +19,8 @@ namespace {
 constexpr int kPellets = 4;
 
 // After the kill: the restarted daemon recovers the journal and, on start, finishes the held part
-// and the bin. Returns true when the run ended in bin_empty.
-bool restart_and_empty(CellRun& run, const Status& before) {
-  run.start_daemon();
+// and the bin.
+void restart_and_empty(CellRun& run, const Status& before) {
   const Status recovered = run.status();
   INFO("status before the kill: " << before.dump());
   INFO("status after the restart: " << recovered.dump());
@@ -39,34 +35,27 @@ bool restart_and_empty(CellRun& run, const Status& before) {
   const Status end = wait_for_end(run);
   INFO("end status: " << end.dump());
   CHECK(end.at("counters").at("dropped") == 0);
-  if (known_reach_fault(end)) {
-    WARN("known limit hit (RSI session restarted from a turned cup): " << end.value("fault", ""));
-    return false;
-  }
   CHECK(end.at("state") == "bin_empty");
-  return true;
 }
 
-void check_counts(CellRun& run, bool emptied) {
+void check_counts(CellRun& run) {
   const nlohmann::json truth = run.truth();
   INFO(run.logs() << "\ntruth: " << truth.dump());
   // Nothing picked twice, one insert per inserted pellet over both processes (events.jsonl is
   // appended by each).
   CHECK(truth.at("events").at("picked").get<int>() <= kPellets);
   CHECK(run.logged_events("insert").size() == truth.at("events").at("inserted").get<std::size_t>());
-  if (emptied) {
-    CHECK(truth.at("events").at("picked") == kPellets);
-    finish_and_check_counts(run, kPellets);
-  } else {
-    finish_and_check_counts_so_far(run);
-  }
+  CHECK(truth.at("events").at("picked") == kPellets);
+  finish_and_check_counts(run, kPellets);
 }
 
 }  // namespace
 
-TEST_CASE("pelletcelld SIGKILLed mid-transfer and restarted: journal recovery, counts exact", "[faults][restart]") {
+// Restarted at once, as a supervisor does: the new daemon first meets the dead one's dying RSI
+// session (Delay near Timeout, the turned cup's correction in force); it holds that correction,
+// ends the session and waits for the next one, which starts at robot.rsi_start.
+TEST_CASE("pelletcelld SIGKILLed mid-transfer and restarted at once: journal recovery, counts exact", "[faults][restart]") {
   CellRun run({"kill", kPellets, 3, {}});
-  bool emptied = false;
   with_logs(run, [&] {
     REQUIRE(run.call("start").contains("accepted"));
     int transfers = 0;
@@ -78,12 +67,14 @@ TEST_CASE("pelletcelld SIGKILLed mid-transfer and restarted: journal recovery, c
     std::this_thread::sleep_for(std::chrono::milliseconds(300));  // on the way to the tube
     const Status before = run.status();
     REQUIRE(before.at("state") == "transfer");
-    run.kill_daemon();
+    run.kill_daemon(false);
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));  // systemd's RestartSec default
+    run.start_daemon();
     std::this_thread::sleep_for(std::chrono::milliseconds(600));  // truth.json is rewritten every 500 ms
     CHECK_FALSE(run.truth().at("held").is_null());  // the coupler kept the vacuum: the part is on the cup
-    emptied = restart_and_empty(run, before);
+    restart_and_empty(run, before);
   });
-  check_counts(run, emptied);
+  check_counts(run);
 }
 
 // Killed right after the third successful pick (`picked` journalled, the cup sealed on the part
@@ -91,7 +82,6 @@ TEST_CASE("pelletcelld SIGKILLed mid-transfer and restarted: journal recovery, c
 // along the approach (not sideways through the pile) before the transfer.
 TEST_CASE("pelletcelld SIGKILLed with the part on the cup at the pile: backs out, inserts once", "[faults][restart]") {
   CellRun run({"kill_pick", kPellets, 3, {}});
-  bool emptied = false;
   with_logs(run, [&] {
     REQUIRE(run.call("start").contains("accepted"));
     int picks = 0;
@@ -100,7 +90,8 @@ TEST_CASE("pelletcelld SIGKILLed with the part on the cup at the pile: backs out
         240, "the third successful pick");
     const Status before = run.status();
     run.kill_daemon();
-    emptied = restart_and_empty(run, before);
+    run.start_daemon();
+    restart_and_empty(run, before);
   });
-  check_counts(run, emptied);
+  check_counts(run);
 }

@@ -2,7 +2,10 @@
 // robot.link_lost_cycles x cycle_ms = 200 ms) while it carries the second pellet. The daemon
 // faults with the cause, stops the motion and keeps the vacuum on (the part stays on the cup);
 // once the robot talks again the operator's `pelletctl reset` resumes the cycle: the held pellet
-// is inserted without a second pick, the bin is emptied, the counts equal the truth.
+// is inserted without a second pick, the bin is emptied, the counts equal the truth. The silence
+// outlasts the controller's Timeout, so its session ends with RSITimeout; the next one starts at
+// robot.rsi_start after the KRL program's way back, carrying the part (docs/daemon.md, "Where an
+// RSI session starts"): the reach the controller planned from robot.rsi_start holds.
 #include <catch2/catch.hpp>
 #include <chrono>
 #include <thread>
@@ -14,7 +17,6 @@ using namespace pelletcell::faults_test;
 TEST_CASE("RSI silence: fault with the cause, safe state holding the part, reset resumes", "[faults][rsi]") {
   constexpr int kPellets = 4;
   CellRun run({"rsi", kPellets, 3, {"on picked 2 rsi_silence 1500"}});
-  bool emptied = true;
   with_logs(run, [&] {
     REQUIRE(run.call("start").contains("accepted"));
     const Status faulted = run.wait_for(
@@ -41,19 +43,12 @@ TEST_CASE("RSI silence: fault with the cause, safe state holding the part, reset
     const Status end = wait_for_end(run);
     INFO("end status: " << end.dump());
     CHECK(end.at("counters").at("dropped") == 0);
-    if (known_reach_fault(end)) {
-      WARN("known limit hit (the robot restarted its RSI session after the silence): " << end.value("fault", ""));
-      emptied = false;
-    } else {
-      CHECK(end.at("state") == "bin_empty");
-    }
+    CHECK(end.at("state") == "bin_empty");
   });
   const nlohmann::json truth = run.truth();
   INFO(run.logs() << "\ntruth: " << truth.dump());
   CHECK(truth.at("faults_applied") == 1);
-  CHECK(truth.at("events").at("picked").get<int>() <= kPellets);  // the held pellet was not picked again
-  if (!emptied) return finish_and_check_counts_so_far(run);
-  CHECK(truth.at("events").at("picked") == kPellets);
+  CHECK(truth.at("events").at("picked") == kPellets);  // the held pellet was not picked again
   CHECK(run.logged_events("fault").size() == 1);
   finish_and_check_counts(run, kPellets);
 }
@@ -65,7 +60,6 @@ TEST_CASE("RSI silence: fault with the cause, safe state holding the part, reset
 TEST_CASE("RSI silence at the part: the interrupted pick resolved by reset, picked again", "[faults][rsi]") {
   constexpr int kPellets = 4;
   CellRun run({"rsi_seal", kPellets, 3, {"on sealed 2 rsi_silence 1500"}});
-  bool emptied = true;
   with_logs(run, [&] {
     REQUIRE(run.call("start").contains("accepted"));
     const Status faulted = run.wait_for(
@@ -84,17 +78,11 @@ TEST_CASE("RSI silence at the part: the interrupted pick resolved by reset, pick
     INFO("end status: " << end.dump());
     CHECK(end.at("counters").at("dropped") == 0);
     CHECK(end.at("counters").at("failed_picks").get<int>() == failed_before + 1);  // the interrupted attempt
-    if (known_reach_fault(end)) {
-      WARN("known limit hit (the robot restarted its RSI session after the silence): " << end.value("fault", ""));
-      emptied = false;
-    } else {
-      CHECK(end.at("state") == "bin_empty");
-    }
+    CHECK(end.at("state") == "bin_empty");
   });
   const nlohmann::json truth = run.truth();
   INFO(run.logs() << "\ntruth: " << truth.dump());
   CHECK(truth.at("events").at("fell_back") == 0);
-  if (!emptied) return finish_and_check_counts_so_far(run);
   CHECK(truth.at("events").at("picked") == kPellets);
   finish_and_check_counts(run, kPellets);
 }

@@ -9,6 +9,7 @@
 #include "core/config/config_loader.h"
 #include "core/geometry/kuka.h"
 #include "daemon/devices/rsi_motion.h"
+#include "hal/kuka_rsi/rsi_controller_config.h"
 #include "sim_hal/robot/sim_robot.h"
 
 namespace devices_test {
@@ -39,18 +40,29 @@ inline RsiMotionSettings motion_settings(const RobotSpec& robot, rsi::RsiCycleHa
   return s;
 }
 
+// The KRL program of pelletctl rsi-config: every session starts at robot.rsi_start, after the
+// way back (sim-cell's cup, safe height and speeds; the robot's own start pose and speed limits).
+inline rsi::RsiReturnPath return_path_for(const RobotSpec& robot) {
+  rsi::RsiReturnPath r;
+  r.rsi_start = robot.rsi_start;
+  r.fast_mm_s = 0.8 * robot.max_speed_mm_s;
+  r.turn_deg_s = robot.max_angular_speed_deg_s;
+  return r;
+}
+
 inline sim::SimRobotConfig sim_robot_config(const RobotSpec& robot, std::uint16_t sensor_port) {
   sim::SimRobotConfig c;
   c.sensor_port = sensor_port;
   c.cycle_ms = robot.cycle_ms;
   c.start_pose = robot.rsi_start;
+  c.return_path = return_path_for(robot);
   c.realtime = true;
   return c;
 }
 
 // The robot side of the KRL loop (RSI_ON / RSI_MOVECORR / RSI_OFF) as the tests drive it.
 struct RobotRig {
-  explicit RobotRig(const RobotSpec& robot, rsi::RsiCycleHandler* probe = nullptr) {
+  explicit RobotRig(const RobotSpec& robot, rsi::RsiCycleHandler* probe = nullptr) : rsi_start(robot.rsi_start) {
     motion.configure(motion_settings(robot, probe));
     sim_robot = std::make_unique<sim::SimRobot>(sim_robot_config(robot, motion.bound_port()));
     motion.activate();
@@ -60,23 +72,25 @@ struct RobotRig {
     motion.deactivate();
     sim_robot->stop();
   }
-  // A new RSI session from where the robot stands, as the KRL loop makes one: silent for
-  // pause_ms, then IPOC (a millisecond clock) further on by the pause and more.
+  // A new RSI session as the KRL loop makes one: silent for pause_ms, then the way back to
+  // robot.rsi_start, then RSI_ON there, IPOC (a millisecond clock) further on.
   void restart_session(int pause_ms = 150) {
     const std::uint64_t last_ipoc = motion.status().driver.last_ipoc;
     sim_robot->stop();
     std::this_thread::sleep_for(std::chrono::milliseconds(pause_ms));
-    sim_robot->set_start_pose(sim_robot->tcp_pose());
+    sim_robot->set_start_pose(rsi_start);
     sim_robot->start(last_ipoc + 1000 + static_cast<std::uint64_t>(pause_ms));
   }
-  // A restart faster than link loss: the IPOC starts over lower, which names a new session.
-  void restart_session_at_once() {
+  // A controller program that switches RSI on where the robot stands (no way back), at once:
+  // the IPOC starts over lower, which names a new session.
+  void restart_session_where_it_stands() {
     sim_robot->stop();
     sim_robot->set_start_pose(sim_robot->tcp_pose());
     sim_robot->start(1000);
   }
   Eigen::Isometry3d robot_pose() const { return to_isometry(sim_robot->tcp_pose()); }
 
+  KukaFrame rsi_start;
   RsiMotion motion;
   std::unique_ptr<sim::SimRobot> sim_robot;
 };

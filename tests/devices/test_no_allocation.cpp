@@ -52,6 +52,8 @@ TEST_CASE("the RSI handler allocates nothing: moves, a stop and a session restar
   CHECK_THROWS_AS(interrupted.get(), MotionInterrupted);
   const std::uint64_t cycles_before_restart = g_probe_cycles.load();
   rig.restart_session();
+  // The robot went back to robot.rsi_start on its own: reported once, then moves go on.
+  CHECK_THROWS_AS(rig.motion.move_linear(flange(480, -20, 500), 200), DeviceError);
   rig.motion.move_linear(flange(480, -20, 500), 200);
   alloc_count::counting = false;
 

@@ -88,12 +88,22 @@ TEST_CASE("stop_motion interrupts a move: MotionInterrupted, the robot decelerat
   check_at(rig, flange(510, 5, 480));
 }
 
-TEST_CASE("a new RSI session at a new pose is survived: the next move re-bases on it") {
+TEST_CASE("a session restart between moves: the robot takes the way back, the restart is reported once") {
   const CellConfig cell = sim_cell();
   RobotRig rig(cell.robot);
-  rig.motion.move_linear(flange(560, 40, 460), 200);
+  rig.motion.move_linear(flange(560, 40, 460, 0, 10, 180), 200);
   rig.restart_session();
-  REQUIRE(wait_until([&] { return rig.motion.status().ready_session == 2; }));
+  // The KRL program took the robot back to robot.rsi_start before RSI_ON.
+  REQUIRE(wait_until([&] { return rig.motion.status().ready_session == 2; }, 10.0));
+  check_at(rig, to_isometry(cell.robot.rsi_start));
+  CHECK(rig.sim_robot->counters().return_cycles > 0);
+  // The caller's step no longer starts where it thinks: one DeviceError naming the restart.
+  try {
+    rig.motion.move_linear(flange(450, -40, 520, -5, 0, 180), 200);
+    FAIL("a move after an unnoticed session restart went ahead");
+  } catch (const DeviceError& e) {
+    CHECK_THAT(e.what(), Catch::Contains("restarted between moves"));
+  }
   rig.motion.move_linear(flange(450, -40, 520, -5, 0, 180), 200);
   check_at(rig, flange(450, -40, 520, -5, 0, 180));
   CHECK(rig.motion.status().counters.streamers_built == 2);
@@ -106,7 +116,7 @@ TEST_CASE("a session restart during a move is a DeviceError naming it; the next 
   const Eigen::Isometry3d start = rig.robot_pose();
   auto move = std::async(std::launch::async, [&] { rig.motion.move_linear(flange(700, 0, 500), 50); });
   REQUIRE(wait_until([&] { return translation_distance_mm(rig.robot_pose(), start) > 10; }, 5.0));
-  rig.restart_session_at_once();
+  rig.restart_session_where_it_stands();  // faster than link loss: only without the way back
   try {
     move.get();
     FAIL("the move returned although its session ended");
@@ -115,7 +125,9 @@ TEST_CASE("a session restart during a move is a DeviceError naming it; the next 
   } catch (const DeviceError& e) {
     CHECK_THAT(e.what(), Catch::Contains("session restarted"));
   }
-  rig.motion.move_linear(flange(520, 0, 500), 200);
+  rig.restart_session();
+  REQUIRE(wait_until([&] { return rig.motion.status().ready_session == 3; }, 10.0));
+  rig.motion.move_linear(flange(520, 0, 500), 200);  // the failed move reported the restart
   check_at(rig, flange(520, 0, 500));
 }
 

@@ -3,10 +3,13 @@
 // the parser accepts (and fills every field from) a telegram built from the SEND list.
 #include <catch2/catch.hpp>
 
+#include <fstream>
 #include <regex>
 #include <set>
+#include <sstream>
 
 #include "core/common/error.h"
+#include "core/config/config_loader.h"
 #include "hal/kuka_rsi/rsi_controller_config.h"
 #include "hal/kuka_rsi/rsi_driver.h"
 
@@ -195,4 +198,92 @@ TEST_CASE("the driver settings take every telegram name from the cell config") {
   CHECK(rob.delay == 2);
   CHECK(rob.ipoc == 4242u);
   CHECK_FALSE(parse_rob(text, RsiTelegramNames{}, rob).ok());
+}
+
+namespace {
+
+std::string read_text(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream out;
+  out << in.rdbuf();
+  return out.str();
+}
+
+// "NAME = {X 1.000, Y ..., C ...}" of the KRL text, read back.
+KukaFrame krl_frame(const std::string& krl, const std::string& name) {
+  const std::regex re(name + R"( = \{X (\S+), Y (\S+), Z (\S+), A (\S+), B (\S+), C (\S+)\})");
+  std::smatch m;
+  if (!std::regex_search(krl, m, re)) throw std::runtime_error(name + " not in the KRL program");
+  return {std::stod(m[1]), std::stod(m[2]), std::stod(m[3]), std::stod(m[4]), std::stod(m[5]), std::stod(m[6])};
+}
+
+double krl_number(const std::string& krl, const std::string& pattern) {
+  std::smatch m;
+  if (!std::regex_search(krl, m, std::regex(pattern))) throw std::runtime_error(pattern + " not in the KRL program");
+  return std::stod(m[1]);
+}
+
+void check_same(const KukaFrame& a, const KukaFrame& b) {
+  CHECK(a.x_mm == Approx(b.x_mm).margin(5e-4));
+  CHECK(a.y_mm == Approx(b.y_mm).margin(5e-4));
+  CHECK(a.z_mm == Approx(b.z_mm).margin(5e-4));
+  CHECK(a.a_deg == Approx(b.a_deg).margin(5e-4));
+  CHECK(a.b_deg == Approx(b.b_deg).margin(5e-4));
+  CHECK(a.c_deg == Approx(b.c_deg).margin(5e-4));
+}
+
+}  // namespace
+
+// The KRL program of config/sim-cell.yaml, byte for byte (tests/kuka_rsi/golden/; reviewed by
+// hand: the way back before every RSI_ON in the LOOP, tool 0 for RSI). A change to the program
+// shows up here and must be reviewed and the golden file replaced on purpose.
+TEST_CASE("the KRL program of the simulated cell equals its reviewed golden copy") {
+  const CellConfig cell = load_cell_config(PELLETCELL_SOURCE_DIR "/config/sim-cell.yaml");
+  ControllerConfigSettings s;
+  s.names = telegram_names_from(cell.robot.telegram);
+  s.timeout_cycles = cell.robot.rsi_timeout_cycles;
+  s.absolute = cell.robot.absolute_corrections;
+  s.sensor_ip = "192.168.1.20";
+  s.return_path = return_path_from(cell);
+  const std::string golden = read_text(PELLETCELL_SOURCE_DIR "/tests/kuka_rsi/golden/pelletcell_rsi.src");
+  REQUIRE_FALSE(golden.empty());
+  CHECK(krl_program(s) == golden);
+}
+
+// The simulated robot plays the way back from the same RsiReturnPath (sim_hal/robot); read the
+// values back out of the program, so that the program and the simulation cannot drift apart.
+TEST_CASE("the KRL way back round-trips: the program's start pose, cup, height and speeds are the cell config's") {
+  const CellConfig cell = load_cell_config(PELLETCELL_SOURCE_DIR "/config/sim-cell.yaml");
+  ControllerConfigSettings s;
+  s.return_path = return_path_from(cell);
+  s.return_path.retract_mm = 42.5;  // not the defaults, so that nothing passes by accident
+  s.return_path.safe_z_mm = 310;
+  s.return_path.fast_mm_s = 180;
+  const std::string krl = krl_program(s);
+  check_same(krl_frame(krl, "XRSI_START"), cell.robot.rsi_start);
+  check_same(krl_frame(krl, "TOOL_CUP"), cell.gripper.T_flange_tcp);
+  CHECK(krl_number(krl, R"(SAFE_Z = (\S+))") == Approx(310));
+  CHECK(krl_number(krl, R"(P_UP = P_CUP : \{X 0.000, Y 0.000, Z (\S+),)") == Approx(-42.5));
+  CHECK(krl_number(krl, R"(\$VEL.CP = (\S+)  ; m/s \(picking)") * 1000 == Approx(cell.picking.approach_speed_mm_s));
+  CHECK(krl_number(krl, R"(\$VEL.CP = (\S+)  ; m/s \(0.8)") * 1000 == Approx(180));
+  CHECK(krl_number(krl, R"(\$VEL.ORI1 = (\S+))") == Approx(cell.robot.max_angular_speed_deg_s));
+  // Order: the way back, then RSI_ON, inside the LOOP; RSI in tool 0.
+  const auto at = [&](const char* text) { return krl.find(text); };
+  CHECK(at("LOOP") < at("LIN P_UP"));
+  CHECK(at("LIN P_UP") < at("LIN P_CUP"));
+  CHECK(at("LIN P_CUP") < at("LIN P_START_CUP"));
+  CHECK(at("LIN P_START_CUP") < at("$TOOL = $NULLFRAME"));
+  CHECK(at("$TOOL = $NULLFRAME") < at("RSI_ON("));
+  CHECK(at("RSI_OFF()") < at("ENDLOOP"));
+  CHECK(krl.find("ENDLOOP") != std::string::npos);
+}
+
+TEST_CASE("a way back that would leave the safe height is refused") {
+  CellConfig cell = load_cell_config(PELLETCELL_SOURCE_DIR "/config/sim-cell.yaml");
+  cell.robot.rsi_start.z_mm = 400;  // cup at 250, below picking.transfer_height 300
+  CHECK_THROWS_WITH(return_path_from(cell), Catch::Contains("robot.rsi_start puts the cup at z 250.0") &&
+                                                Catch::Contains("below picking.transfer_height 300.0"));
+  ControllerConfigSettings s;
+  s.return_path.slow_mm_s = 0;
+  CHECK_THROWS_AS(krl_program(s), ConfigError);
 }

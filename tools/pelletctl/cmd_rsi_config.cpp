@@ -33,6 +33,7 @@ int run(std::span<const std::string> raw) {
   settings.names = rsi::telegram_names_from(cell.robot.telegram);
   settings.timeout_cycles = cell.robot.rsi_timeout_cycles;
   settings.absolute = cell.robot.absolute_corrections;
+  settings.return_path = rsi::return_path_from(cell);  // the way back to robot.rsi_start before RSI_ON
   settings.sentype = args.require("--sentype");
   settings.sensor_ip = args.require("--ip");
   const long port = parse_int(args.require("--port"), "--port");
