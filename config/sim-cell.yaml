@@ -95,11 +95,16 @@ gripper:
   timeout_ms: 500
   tool: vacuum                  # vacuum or two_finger
   coils: {vacuum_on: 0, blow_off: 1, open: 2, close: 3}
-  discrete_inputs: {vacuum_ok: 0, part_present: 1, open_reached: 2, closed_reached: 3}
+  # tube_mouth: one light barrier below the mouth of each tube (1 = beam interrupted), tubes.mouths order; [] = none
+  discrete_inputs: {vacuum_ok: 0, part_present: 1, open_reached: 2, closed_reached: 3, tube_mouth: [4, 5, 6, 7, 8, 9]}
   input_registers: {vacuum_mbar: 0}
   vacuum_ok_mbar: 600
   cup_diameter: 8
   cup_max_tilt: 30
+  # Tool body behind the cup, one value for the tool path check of the planner and the contact of
+  # the sim world: a straight suction tube as wide as the cup (a 10 mm body leaves 1-5 of 30 pellets pickable)
+  tool_radius: 4
+  tool_length: 80
   # Coupler watchdog: register -1 or time_ms 0 leaves it unprogrammed (outputs keep their state).
   watchdog: {register: -1, time_ms: 0, unit_ms: 100}
   # Cup centre on the flange (RSI runs in tool 0: RIst and RKorr are flange poses). Beside the
@@ -135,13 +140,14 @@ picking:
   approach_speed_mm_s: 50       # the last stretch to the part and the lift-off
   transfer_height: 300          # cup z for moves between bin and tubes (above walls and pile)
   tube_release_height: 5        # release this far above the tube mouth
+  tube_pass_timeout_ms: 500     # the mouth beam must see the pellet pass within this after it left the cup
   vacuum_timeout_ms: 400
   max_attempts: 3               # per pellet and scan, each on a shifted point
   retry_shift: 1.5
   max_recovery_scans: 2         # nothing pickable: rescans before operator attention
   max_picks_per_scan: 0         # 0: the whole batch
   scan_passes: [0, 2]           # sweeps merged into one scan: 0 straight down, 1/2 tilted +-15 deg
-  infer_empty: true             # no confirming scan when the last batch's scan proves the bin empty once picked
+  infer_empty: true             # no confirming scan when the scan of the last batch proves the bin empty once picked
 
 # The daemon process; its command line overrides these (systemd gives the directories).
 daemon:

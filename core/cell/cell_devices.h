@@ -16,6 +16,11 @@ namespace pelletcell::cell {
 struct GripperReading {
   bool connected = false, vacuum_ok = false, part_present = false;
   double vacuum_mbar = 0;
+  // Tube-mouth light barriers, one per tube when wired (empty: none). interrupted: the beam now;
+  // passes: interruptions (rising edges) the I/O driver has seen since it started, so a short
+  // pulse between two controller reads is not lost.
+  std::vector<bool> mouth_interrupted;
+  std::vector<std::uint64_t> mouth_passes;
 };
 
 struct ScanData {

@@ -71,9 +71,13 @@ struct CellController::Impl {
   std::string unreachable_release(const Detection& det, const PickCandidate& pick) const;  // "": reachable
   // The part on the cup after the lift, or nothing (every attempt failed, or it dropped).
   std::optional<HeldPart> pick(const PlannedScan& scan, int detection);
-  enum class InsertOutcome { inserted, dropped, no_tube };
+  // lost_at_tube: released, but the mouth beam saw no pass (tube now marked jammed).
+  enum class InsertOutcome { inserted, dropped, no_tube, lost_at_tube };
   InsertOutcome insert_held(const HeldPart& part, int pellet);
-  void release_over(int tube, int pellet);
+  bool release_over(int tube, int pellet);  // true: in the tube (or no mouth sensor to tell)
+  std::string wait_for_mouth_pass(int tube, std::uint64_t passes_before);
+  void record_lost_at_tube(int tube, int pellet, const std::string& why);
+  void mark_tube_jammed(int tube, const std::string& cause);
   void retreat_along(const JournalRecord& pick_begin);
   void apply_tube_marks();
   void keep_vacuum_only_if_holding() noexcept;

@@ -14,7 +14,8 @@ using nlohmann::json;
 
 constexpr RecordKind kAllKinds[] = {RecordKind::scan,         RecordKind::pick_begin, RecordKind::picked,
                                     RecordKind::pick_failed,  RecordKind::insert_begin,
-                                    RecordKind::inserted,     RecordKind::dropped,    RecordKind::tube_mark};
+                                    RecordKind::inserted,     RecordKind::dropped,    RecordKind::tube_mark,
+                                    RecordKind::lost_at_tube};
 constexpr TubeMark kAllMarks[] = {TubeMark::ok, TubeMark::full, TubeMark::jammed};
 
 RecordKind kind_from(const std::string& name) {
@@ -84,6 +85,7 @@ const char* to_string(RecordKind kind) {
     case RecordKind::inserted: return "inserted";
     case RecordKind::dropped: return "dropped";
     case RecordKind::tube_mark: return "tube_mark";
+    case RecordKind::lost_at_tube: return "lost_at_tube";
   }
   return "?";
 }
@@ -137,6 +139,12 @@ std::string to_json_line(const JournalRecord& r) {
     case RecordKind::tube_mark:
       j["tube"] = r.tube;
       j["mark"] = r.why;
+      if (!r.cause.empty()) j["cause"] = r.cause;
+      break;
+    case RecordKind::lost_at_tube:
+      j["pellet"] = r.pellet;
+      j["tube"] = r.tube;
+      j["why"] = r.why;
       break;
   }
   return j.dump();
@@ -193,6 +201,13 @@ JournalRecord parse_journal_line(std::string_view line) {
       if (r.tube < 0) throw FileFormatError("journal record: negative tube");
       r.why = field<std::string>(j, "mark", what);
       if (r.why != "emptied") mark_from(r.why);  // validates
+      r.cause = optional_field<std::string>(j, "cause", "", what);
+      break;
+    case RecordKind::lost_at_tube:
+      r.pellet = field<int>(j, "pellet", what);
+      r.tube = field<int>(j, "tube", what);
+      if (r.tube < 0) throw FileFormatError("journal record: negative tube");
+      r.why = field<std::string>(j, "why", what);
       break;
   }
   return r;
@@ -210,6 +225,7 @@ std::string to_json(const InventorySnapshot& s) {
               {"failed_picks", c.failed_picks},
               {"inserted", c.inserted},
               {"dropped", c.dropped},
+              {"lost_at_tube", c.lost_at_tube},
               {"compute_ms_total", c.compute_ms_total}}},
             {"tube_fill", s.tube_fill},
             {"tube_marks", marks}};
@@ -230,6 +246,7 @@ InventorySnapshot parse_inventory_snapshot(std::string_view text) {
   c.failed_picks = field<int>(counters, "failed_picks", what);
   c.inserted = field<int>(counters, "inserted", what);
   c.dropped = field<int>(counters, "dropped", what);
+  c.lost_at_tube = optional_field<int>(counters, "lost_at_tube", 0, what);  // absent before the mouth sensors
   c.compute_ms_total = optional_field<double>(counters, "compute_ms_total", 0.0, what);
   s.tube_fill = field<std::vector<int>>(j, "tube_fill", what);
   for (const std::string& mark : field<std::vector<std::string>>(j, "tube_marks", what)) {
@@ -309,6 +326,7 @@ InventorySnapshot replay(const InventorySnapshot& base, const std::vector<Journa
         if (tube_ok(r.tube)) ++s.tube_fill[static_cast<std::size_t>(r.tube)];
         break;
       case RecordKind::dropped: ++c.dropped; break;
+      case RecordKind::lost_at_tube: ++c.lost_at_tube; break;
       case RecordKind::tube_mark:
         if (!tube_ok(r.tube)) break;
         if (r.why == "emptied") {

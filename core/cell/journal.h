@@ -23,7 +23,8 @@ enum class RecordKind {
   insert_begin,  // about to go over `tube` and release there
   inserted,      // released over `tube` and the part left the cup
   dropped,       // the part was lost while held (where: "lift", "transfer", "restart", ...)
-  tube_mark,     // the operator marked `tube` (mark: "ok", "full", "jammed")
+  tube_mark,     // `tube` marked (mark: "ok", "full", "jammed", "emptied"; why: by whom / the cause)
+  lost_at_tube,  // released over `tube`, left the cup, but the mouth beam saw no pass (why)
 };
 const char* to_string(RecordKind kind);
 
@@ -41,7 +42,8 @@ struct JournalRecord {
   Eigen::Vector3d pellet_center_mm = Eigen::Vector3d::Zero();
   Eigen::Vector3d pellet_axis = Eigen::Vector3d::UnitZ();
   int tube = -1;                 // insert_begin, inserted, tube_mark
-  std::string why;               // pick_failed: reason; dropped: where; tube_mark: the mark
+  std::string why;               // pick_failed: reason; dropped: where; tube_mark: the mark; lost_at_tube: cause
+  std::string cause;             // tube_mark: why it was set ("" = the operator)
   // scan records only
   int points = 0, detections = 0, pickable = 0, batch = 0;
   double compute_ms = 0;
@@ -64,6 +66,7 @@ ParsedJournal parse_journal_text(std::string_view text);
 
 struct CellCounters {
   int scans = 0, picks_attempted = 0, picks_ok = 0, failed_picks = 0, inserted = 0, dropped = 0;
+  int lost_at_tube = 0;  // released over a tube that did not take it (the tube is marked jammed)
   double compute_ms_total = 0;
 };
 

@@ -38,6 +38,7 @@ JournalTail journal_tail(const std::vector<JournalRecord>& records) {
       case RecordKind::pick_failed:
       case RecordKind::inserted:
       case RecordKind::dropped:
+      case RecordKind::lost_at_tube:
         tail.step = OpenStep::none;
         tail.pick_begin.reset();
         tail.picked.reset();

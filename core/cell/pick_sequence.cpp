@@ -157,12 +157,26 @@ CellController::Impl::InsertOutcome CellController::Impl::insert_held(const Held
     record_drop(pellet, "over tube");
     return InsertOutcome::dropped;
   }
-  release_over(*tube, pellet);
+  const bool in_tube = release_over(*tube, pellet);
   up_to_transfer_height();
-  return InsertOutcome::inserted;
+  return in_tube ? InsertOutcome::inserted : InsertOutcome::lost_at_tube;
 }
 
-void CellController::Impl::release_over(int tube, int pellet) {
+// The release step: valve off, blow-off, the part must leave the cup; then, with the tube's mouth
+// light barrier wired, the pellet must pass it within picking.tube_pass_timeout_ms: the barrier
+// counted an interruption since before the release and the beam is clear again. A pellet that
+// missed the mouth never interrupts it; one stuck in the mouth keeps it interrupted. Either way it
+// is not in the tube: journalled lost_at_tube, the tube marked jammed (skipped until the operator
+// marks it ok), and the caller goes on with the next tube.
+bool CellController::Impl::release_over(int tube, int pellet) {
+  const std::size_t t = static_cast<std::size_t>(tube);
+  const bool sensed = t < config.gripper.input_tube_mouth.size();
+  GripperReading before = devices.gripper();
+  if (sensed && t >= before.mouth_passes.size()) {  // a link just back: wait for polled inputs
+    part_still_held();
+    before = devices.gripper();
+  }
+  const std::uint64_t passes_before = t < before.mouth_passes.size() ? before.mouth_passes[t] : 0;
   JournalRecord begin;
   begin.kind = RecordKind::insert_begin;
   begin.pellet = pellet;
@@ -176,16 +190,68 @@ void CellController::Impl::release_over(int tube, int pellet) {
     devices.sleep_ms(kReleasePollMs);
     waited += kReleasePollMs;
   }
+  {
+    std::lock_guard lock(mu);
+    status.held_detection.reset();
+  }
+  if (sensed) {
+    const std::string why = wait_for_mouth_pass(tube, passes_before);
+    if (!why.empty()) {
+      record_lost_at_tube(tube, pellet, why);
+      return false;
+    }
+  }
   JournalRecord done;
   done.kind = RecordKind::inserted;
   done.pellet = pellet;
   done.tube = tube;
   journal(done);
-  {
-    std::lock_guard lock(mu);
-    status.held_detection.reset();
-  }
   emit("insert", {{"tube", tube}, {"fill", tube_fill(tube)}, {"detection", pellet}});
+  return true;
+}
+
+// "" once the pellet passed tube's mouth beam (an interruption counted after passes_before and the
+// beam clear again), else why not, after tube_pass_timeout_ms.
+std::string CellController::Impl::wait_for_mouth_pass(int tube, std::uint64_t passes_before) {
+  const std::size_t t = static_cast<std::size_t>(tube);
+  const double timeout_ms = config.picking.tube_pass_timeout_ms;
+  bool seen = false, blocked = false;
+  for (double waited = 0;; waited += kReleasePollMs) {
+    const GripperReading g = devices.gripper();
+    if (g.connected && t < g.mouth_passes.size() && t < g.mouth_interrupted.size()) {
+      seen = g.mouth_passes[t] > passes_before;
+      blocked = g.mouth_interrupted[t];
+      if (seen && !blocked) return {};
+    }
+    if (waited >= timeout_ms) break;
+    devices.sleep_ms(kReleasePollMs);
+  }
+  const std::string after = std::to_string(static_cast<int>(timeout_ms)) + " ms after the part left the cup";
+  if (blocked) return "mouth beam still interrupted " + after + ": a pellet stuck in the mouth";
+  return "no pellet passed the mouth beam within " + after + ": it missed the tube or stuck above the beam";
+}
+
+void CellController::Impl::record_lost_at_tube(int tube, int pellet, const std::string& why) {
+  JournalRecord lost;
+  lost.kind = RecordKind::lost_at_tube;
+  lost.pellet = pellet;
+  lost.tube = tube;
+  lost.why = why;
+  journal(lost);
+  emit("lost_at_tube", {{"tube", tube}, {"detection", pellet}, {"cause", why}});
+  mark_tube_jammed(tube, why);
+}
+
+// Written after the lost_at_tube record: a restart between the two leaves the tube unmarked, and
+// the next pellet released there is judged by the beam again.
+void CellController::Impl::mark_tube_jammed(int tube, const std::string& cause) {
+  JournalRecord mark;
+  mark.kind = RecordKind::tube_mark;
+  mark.tube = tube;
+  mark.why = to_string(TubeMark::jammed);
+  mark.cause = cause;
+  journal(mark);
+  emit("tube", {{"tube", tube}, {"mark", mark.why}, {"cause", cause}});
 }
 
 void CellController::Impl::record_drop(int pellet, const std::string& where) {
@@ -250,7 +316,13 @@ void CellController::Impl::resolve_open_step() {
         insert_held(part, begin.pellet);
         return;
       }
-      if (tail.step == OpenStep::inserting) {
+      const auto t = static_cast<std::size_t>(tail.tube);
+      if (tail.step == OpenStep::inserting && tail.tube >= 0 && t < config.gripper.input_tube_mouth.size() &&
+          t < g.mouth_interrupted.size() && g.mouth_interrupted[t]) {
+        // Released before the restart and the mouth is blocked: it stuck there (a pass that was
+        // not seen before the restart cannot be told from a clean one: that counts as inserted).
+        record_lost_at_tube(tail.tube, begin.pellet, "mouth beam interrupted after a restart: a pellet stuck in the mouth");
+      } else if (tail.step == OpenStep::inserting) {
         // Released over the tube before the restart: it went in, count it once.
         JournalRecord done;
         done.kind = RecordKind::inserted;

@@ -120,6 +120,13 @@ struct GripperIoMap {
   double vacuum_ok_mbar = 600;
   double cup_diameter_mm = 8.0;
   double cup_max_tilt_deg = 30.0;
+  // The tool body behind the cup: a cylinder of this radius along -z_tool for tool_length_mm. The
+  // pick planner keeps it clear of pellets and walls; the simulated world nudges what it hits.
+  double tool_radius_mm = 4.0;   // config/sim-cell.yaml: a straight suction tube as wide as the cup
+  double tool_length_mm = 80.0;
+  // Tube-mouth light barriers (docs/gripper-io.md): one discrete input per tube, in tube order,
+  // 1 = beam interrupted. Empty: not wired (a release counts as inserted when the part leaves).
+  std::vector<int> input_tube_mouth;
   // Coupler watchdog (hal/gripper_io): written on connect so outputs fall to the coupler's safe
   // state when the controller goes silent. -1 / 0: not programmed (outputs keep their last state).
   int watchdog_register = -1;     // holding register, WAGO 750: 0x1000
@@ -158,6 +165,9 @@ struct PickingPolicy {
   double approach_speed_mm_s = 50;       // descend to the part and lift off, along the approach
   double transfer_height_mm = 300;       // cup z for moves between the bin and the tubes
   double tube_release_height_mm = 5;     // the cup releases this far above the tube mouth
+  // After the part left the cup, the tube's mouth beam must see it pass within this (else the
+  // tube is marked jammed and the pellet counted lost at the tube).
+  double tube_pass_timeout_ms = 500;
   double vacuum_timeout_ms = 400;        // vacuum-ok must come within this after vacuum on
   int max_attempts = 3;                  // per pellet and scan; never twice on the same point
   double retry_shift_mm = 1.5;           // each retry moves the pick point this far along the face

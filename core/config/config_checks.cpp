@@ -264,11 +264,21 @@ void check_gripper(const CellConfig& config, const SourceMap& source) {
                     {"blow_off", gripper.coil_blow_off},
                     {"open", gripper.coil_open},
                     {"close", gripper.coil_close}});
-  require_distinct(source, "gripper.discrete_inputs",
-                   {{"vacuum_ok", gripper.input_vacuum_ok},
-                    {"part_present", gripper.input_part_present},
-                    {"open_reached", gripper.input_open_reached},
-                    {"closed_reached", gripper.input_closed_reached}});
+  std::vector<std::pair<std::string, int>> inputs = {{"vacuum_ok", gripper.input_vacuum_ok},
+                                                      {"part_present", gripper.input_part_present},
+                                                      {"open_reached", gripper.input_open_reached},
+                                                      {"closed_reached", gripper.input_closed_reached}};
+  for (std::size_t t = 0; t < gripper.input_tube_mouth.size(); ++t) {
+    inputs.push_back({"tube_mouth[" + std::to_string(t) + "]", gripper.input_tube_mouth[t]});
+  }
+  require_distinct(source, "gripper.discrete_inputs", inputs);
+  const std::size_t tubes = config.tubes.mouths_base_mm.size();
+  if (!gripper.input_tube_mouth.empty() && gripper.input_tube_mouth.size() != tubes) {
+    source.fail_at("gripper.discrete_inputs.tube_mouth",
+                   std::to_string(gripper.input_tube_mouth.size()) + " inputs for " + std::to_string(tubes) +
+                       " tubes: one per tube (tubes.mouths order), or [] when not wired");
+  }
+
   const double watchdog_counts = gripper.watchdog_time_ms / gripper.watchdog_unit_ms;
   if (gripper.watchdog_register >= 0 && watchdog_counts > kMaxModbusAddress) {
     source.fail_at("gripper.watchdog.time_ms",
@@ -279,6 +289,10 @@ void check_gripper(const CellConfig& config, const SourceMap& source) {
     source.fail_at("gripper.cup_diameter",
                    fmt(gripper.cup_diameter_mm) + " must be smaller than pellet.diameter (" +
                        fmt(config.pellet.diameter_mm) + ") or the cup cannot seal on a pellet");
+  }
+  if (gripper.tool == "vacuum" && gripper.tool_radius_mm < 0.5 * gripper.cup_diameter_mm) {
+    source.fail_at("gripper.tool_radius", fmt(gripper.tool_radius_mm) + " is less than the cup radius (" +
+                                              fmt(0.5 * gripper.cup_diameter_mm) + "): the body carries the cup");
   }
 }
 

@@ -182,11 +182,28 @@ RobotSpec read_robot(MapReader& root) {
   return out;
 }
 
-GripperIoMap read_gripper(MapReader& root) {
+// Modbus addresses, one per tube in tube order; [] = not wired.
+std::vector<int> read_address_list(MapReader& section, const std::string& key, const SourceMap& source) {
+  constexpr std::size_t kMaxItems = 256;
+  const std::string where = section.child_path(key);
+  std::vector<int> out;
+  const std::vector<std::string> items = section.text_list(key, kMaxItems);
+  for (std::size_t i = 0; i < items.size(); ++i) {
+    const std::optional<long long> address = config_detail::parse_integer(items[i]);
+    if (!address || *address < 0 || *address > kMaxModbusAddress) {
+      source.fail_at(where, "item " + std::to_string(i) + " '" + config_detail::printable(items[i]) +
+                                "' is not a Modbus address 0.." + std::to_string(kMaxModbusAddress));
+    }
+    out.push_back(static_cast<int>(*address));
+  }
+  return out;
+}
+
+GripperIoMap read_gripper(MapReader& root, const SourceMap& source) {
   MapReader section = root.map(
       "gripper", {"address", "port", "unit_id", "timeout_ms", "tool", "coils", "discrete_inputs",
-                  "input_registers", "vacuum_ok_mbar", "cup_diameter", "cup_max_tilt", "watchdog",
-                  "T_flange_tcp"});
+                  "input_registers", "vacuum_ok_mbar", "cup_diameter", "cup_max_tilt", "tool_radius",
+                  "tool_length", "watchdog", "T_flange_tcp"});
   GripperIoMap out;
   out.address = section.text("address");
   out.port = read_port(section, "port");
@@ -199,16 +216,19 @@ GripperIoMap read_gripper(MapReader& root) {
   out.coil_open = coils.integer("open", 0, kMaxModbusAddress);
   out.coil_close = coils.integer("close", 0, kMaxModbusAddress);
   MapReader inputs = section.map("discrete_inputs",
-                                 {"vacuum_ok", "part_present", "open_reached", "closed_reached"});
+                                 {"vacuum_ok", "part_present", "open_reached", "closed_reached", "tube_mouth"});
   out.input_vacuum_ok = inputs.integer("vacuum_ok", 0, kMaxModbusAddress);
   out.input_part_present = inputs.integer("part_present", 0, kMaxModbusAddress);
   out.input_open_reached = inputs.integer("open_reached", 0, kMaxModbusAddress);
   out.input_closed_reached = inputs.integer("closed_reached", 0, kMaxModbusAddress);
+  out.input_tube_mouth = read_address_list(inputs, "tube_mouth", source);
   MapReader registers = section.map("input_registers", {"vacuum_mbar"});
   out.register_vacuum_mbar = registers.integer("vacuum_mbar", 0, kMaxModbusAddress);
   out.vacuum_ok_mbar = section.number("vacuum_ok_mbar", positive_up_to(1013));
   out.cup_diameter_mm = section.number("cup_diameter", positive_up_to(200));
   out.cup_max_tilt_deg = section.number("cup_max_tilt", closed(0, 90));
+  out.tool_radius_mm = section.number("tool_radius", positive_up_to(200));
+  out.tool_length_mm = section.number("tool_length", positive_up_to(1000));
   MapReader watchdog = section.map("watchdog", {"register", "time_ms", "unit_ms"});
   out.watchdog_register = watchdog.integer("register", -1, kMaxModbusAddress);
   out.watchdog_time_ms = watchdog.number("time_ms", closed(0, 3600000));
@@ -273,7 +293,7 @@ std::vector<int> read_scan_passes(MapReader& section, const SourceMap& source) {
 PickingPolicy read_picking(MapReader& root, const SourceMap& source) {
   MapReader section = root.map(
       "picking", {"scan_speed_mm_s", "approach_distance", "approach_speed_mm_s", "transfer_height",
-                  "tube_release_height", "vacuum_timeout_ms", "max_attempts", "retry_shift",
+                  "tube_release_height", "tube_pass_timeout_ms", "vacuum_timeout_ms", "max_attempts", "retry_shift",
                   "max_recovery_scans", "max_picks_per_scan", "scan_passes", "infer_empty"});
   PickingPolicy out;
   out.scan_speed_mm_s = section.number("scan_speed_mm_s", positive_up_to(10000));
@@ -281,6 +301,7 @@ PickingPolicy read_picking(MapReader& root, const SourceMap& source) {
   out.approach_speed_mm_s = section.number("approach_speed_mm_s", positive_up_to(10000));
   out.transfer_height_mm = section.number("transfer_height", closed(-kMaxCoordinateMm, kMaxCoordinateMm));
   out.tube_release_height_mm = section.number("tube_release_height", closed(0, 1000));
+  out.tube_pass_timeout_ms = section.number("tube_pass_timeout_ms", positive_up_to(60000));
   out.vacuum_timeout_ms = section.number("vacuum_timeout_ms", positive_up_to(60000));
   out.max_attempts = section.integer("max_attempts", 1, 100);
   out.retry_shift_mm = section.number("retry_shift", closed(0, 100));
@@ -316,7 +337,7 @@ CellConfig read_cell(const YAML::Node& document, SourceMap& source) {
   config.tubes = read_tubes(root);
   config.scanner = read_scanner(root);
   config.robot = read_robot(root);
-  config.gripper = read_gripper(root);
+  config.gripper = read_gripper(root, source);
   config.camera = read_camera(root);
   config.classification = read_classification(root);
   config.picking = read_picking(root, source);

@@ -422,6 +422,8 @@ PickParams pick_params_from_config(const CellConfig& config) {
   p.bin = config.bin;
   p.cup_diameter_mm = config.gripper.cup_diameter_mm;
   p.cup_max_tilt_deg = config.gripper.cup_max_tilt_deg;
+  p.tool_radius_mm = config.gripper.tool_radius_mm;  // the same body the sim world collides with
+  p.tool_length_mm = config.gripper.tool_length_mm;
   p.max_incidence_deg = config.scanner.max_incidence_deg;
   return p;
 }

@@ -135,6 +135,10 @@ json build_report(const json& stats, const json& truth, double run_seconds) {
       {"compute_ms_per_pick", ratio(compute_ms_total, attempted)},
       {"tubes", tubes},
   };
+  // Released over a tube whose mouth beam saw no pass (the tube was marked jammed); like errors,
+  // only there when it happened, so a clean run has exactly the keys.
+  const int lost_at_tube = counters.contains("lost_at_tube") ? count_field(counters, "lost_at_tube", cs) : 0;
+  if (lost_at_tube > 0) report["lost_at_tube"] = lost_at_tube;
   if (!errors.empty()) report["errors"] = errors;
   return report;
 }
@@ -159,6 +163,7 @@ std::string format_report(const json& report) {
       << std::setprecision(2) << "mean cycle          " << number("mean_cycle_s") << " s per pellet\n"
       << std::setprecision(1) << "compute per pick    " << number("compute_ms_per_pick") << " ms\n"
       << "tubes               " << list_text(report.at("tubes").get<std::vector<int>>()) << "\n";
+  if (report.value("lost_at_tube", 0) > 0) out << "lost at a tube      " << count("lost_at_tube") << " (tube marked jammed)\n";
   if (report.contains("errors")) {
     for (const auto& e : report.at("errors")) out << "ERROR               " << e.get<std::string>() << "\n";
   }

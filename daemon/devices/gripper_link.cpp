@@ -35,6 +35,10 @@ cell::GripperReading reading_of(const gripper::GripperStatus& status) {
   reading.vacuum_ok = fresh && status.vacuum_ok;
   reading.part_present = fresh && status.part_present;
   reading.vacuum_mbar = fresh ? status.vacuum_mbar : 0.0;
+  if (fresh) {
+    reading.mouth_interrupted = status.mouth_interrupted;
+    reading.mouth_passes = status.mouth_passes;
+  }
   return reading;
 }
 

@@ -13,7 +13,7 @@ json counters_json(const cell::CellCounters& c) {
   return {{"scans", c.scans},           {"picks_attempted", c.picks_attempted},
           {"picks_ok", c.picks_ok},     {"failed_picks", c.failed_picks},
           {"inserted", c.inserted},     {"dropped", c.dropped},
-          {"compute_ms_total", c.compute_ms_total}};
+          {"lost_at_tube", c.lost_at_tube}, {"compute_ms_total", c.compute_ms_total}};
 }
 
 double ratio(double numerator, double denominator) { return denominator > 0 ? numerator / denominator : 0.0; }

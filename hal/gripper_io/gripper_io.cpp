@@ -1,6 +1,7 @@
 // Names, settings (from the cell config, and their checks) and the blocking wrapper of submit().
 #include "hal/gripper_io/gripper_io.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include "core/common/error.h"
@@ -89,6 +90,19 @@ void check_settings(const GripperIoSettings& s) {
   check_address(m.input_open_reached, "discrete input open_reached", false);
   check_address(m.input_closed_reached, "discrete input closed_reached", false);
   check_address(m.register_vacuum_mbar, "input register vacuum_mbar", false);
+  for (std::size_t t = 0; t < m.input_tube_mouth.size(); ++t) {
+    check_address(m.input_tube_mouth[t], ("discrete input tube_mouth[" + std::to_string(t) + "]").c_str(), true);
+    for (std::size_t u = 0; u < t; ++u) {
+      require(m.input_tube_mouth[u] != m.input_tube_mouth[t],
+              "discrete input " + std::to_string(m.input_tube_mouth[t]) + " is both tube_mouth[" + std::to_string(u) +
+                  "] and tube_mouth[" + std::to_string(t) + "]");
+    }
+  }
+  if (!m.input_tube_mouth.empty()) {
+    const auto [lo, hi] = std::minmax_element(m.input_tube_mouth.begin(), m.input_tube_mouth.end());
+    require(*hi - *lo < 2000, "discrete inputs tube_mouth span " + std::to_string(*lo) + ".." + std::to_string(*hi) +
+                                  ": more than one Modbus read (2000 bits)");
+  }
   check_address(m.watchdog_register, "holding register watchdog", false);
   require(m.watchdog_time_ms >= 0, "watchdog_time_ms must not be negative");
   if (watchdog_enabled(m)) {

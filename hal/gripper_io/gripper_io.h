@@ -9,6 +9,7 @@
 #include <future>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "core/config/cell_config.h"
 
@@ -55,6 +56,10 @@ struct GripperStatus {
   double vacuum_mbar = 0;            // below ambient
   bool open_reached = false;
   bool closed_reached = false;
+  // Tube-mouth light barriers (map.input_tube_mouth, tube order; empty when not wired): the beam
+  // at the last poll (true = interrupted) and the interruptions counted by the polls so far.
+  std::vector<bool> mouth_interrupted;
+  std::vector<std::uint64_t> mouth_passes;
   // Outputs as last written by this driver (the device keeps them across a reconnect).
   bool vacuum_commanded = false;
   bool blow_commanded = false;

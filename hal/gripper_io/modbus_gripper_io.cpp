@@ -262,6 +262,30 @@ class ModbusGripperIo final : public GripperIo {
     return true;
   }
 
+  // The tube-mouth barriers in one request over their address span (a real coupler's inputs sit
+  // side by side); every poll counts the rising edges, so a pellet's pulse (stretched by the
+  // barrier's off-delay beyond a poll interval and a blow pulse) is counted although the
+  // controller reads the status less often. Counts carry across reconnects (a pulse during an
+  // outage is missed: the controller then judges the tube jammed, the safe side).
+  bool read_tube_mouths(GripperStatus& s) {
+    const std::vector<int>& inputs = settings_.map.input_tube_mouth;
+    if (inputs.empty()) return true;
+    const auto [lo, hi] = std::minmax_element(inputs.begin(), inputs.end());
+    std::vector<std::uint8_t> bits(static_cast<std::size_t>(*hi - *lo + 1), 0);
+    if (modbus_read_input_bits(ctx_, *lo, static_cast<int>(bits.size()), bits.data()) != static_cast<int>(bits.size())) {
+      io_error(errno, "reading discrete inputs " + std::to_string(*lo) + ".." + std::to_string(*hi) + " (tube_mouth)");
+      return false;
+    }
+    s.mouth_interrupted.resize(inputs.size(), false);
+    s.mouth_passes.resize(inputs.size(), 0);
+    for (std::size_t t = 0; t < inputs.size(); ++t) {
+      const bool now = bits[static_cast<std::size_t>(inputs[t] - *lo)] != 0;
+      if (now && !s.mouth_interrupted[t]) ++s.mouth_passes[t];
+      s.mouth_interrupted[t] = now;
+    }
+    return true;
+  }
+
   bool write_coil(int address, const char* name, bool value, bool& commanded) {
     if (modbus_write_bit(ctx_, address, value ? 1 : 0) != 1) {
       io_error(errno, "writing coil " + std::to_string(address) + " (" + name + ")");
@@ -284,6 +308,7 @@ class ModbusGripperIo final : public GripperIo {
       ok = ok && read_input(m.input_open_reached, "open_reached", s.open_reached) &&
            read_input(m.input_closed_reached, "closed_reached", s.closed_reached);
     }
+    ok = ok && read_tube_mouths(s);
     if (!ok) return false;
     s.inputs_valid = true;
     // A watchdog the device refused stays a fault: the outputs are not protected.

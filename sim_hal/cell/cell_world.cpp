@@ -48,6 +48,8 @@ CellWorldOptions cell_world_options(const CellConfig& config) {
   CellWorldOptions o;
   o.cup_diameter_mm = config.gripper.cup_diameter_mm;
   o.vacuum_ok_mbar = config.gripper.vacuum_ok_mbar;
+  o.tool_radius_mm = config.gripper.tool_radius_mm;  // the planner checks the same body
+  o.tool_length_mm = config.gripper.tool_length_mm;
   return o;
 }
 
@@ -85,6 +87,7 @@ CellWorld::CellWorld(Scene pile, const CellConfig& config, CellWorldOptions opti
   require(o.nudge_contact_mm >= 0 && o.nudge_extra_mm >= 0 && o.nudge_max_step_mm > 0, "nudge sizes");
   require(o.tube_drop_height_mm >= 0 && o.fall_scatter_mm >= 0 && o.exposure_cell_mm > 0,
           "drop height, scatter and exposure cell must be >= 0");
+  require(o.mouth_beam_delay_ms >= 0 && o.mouth_beam_pulse_ms > 0, "mouth beam delay >= 0 and pulse > 0");
   require(pile_.pellet.diameter_mm > 0 && pile_.pellet.length_mm > 0, "pellet size must be > 0");
   if (!config_.tubes.mouths_base_mm.empty()) {
     require(config_.tubes.inner_diameter_mm > 0, "tube inner diameter must be > 0");
@@ -227,8 +230,15 @@ void CellWorld::place_released(int id, const Cylinder& pose) {
     if (static_cast<int>(tube.contents.size()) >= rack.capacity) {
       tube.jammed_pellet = id;
       emit(WorldEventKind::jammed, id, caught_by, Eigen::Vector3d::Zero(), "tube full");
+    } else if (jam_tube_ && *jam_tube_ == caught_by) {
+      jam_tube_.reset();
+      tube.jammed_pellet = id;
+      emit(WorldEventKind::jammed, id, caught_by, Eigen::Vector3d::Zero(), "injected jam");
     } else if (caught.fits) {
       tube.contents.push_back(id);
+      const std::int64_t now = t_ns_.value_or(0);
+      tube.beam_from_ns = now + static_cast<std::int64_t>(options_.mouth_beam_delay_ms * 1e6);
+      tube.beam_until_ns = tube.beam_from_ns + static_cast<std::int64_t>(options_.mouth_beam_pulse_ms * 1e6);
       emit(WorldEventKind::inserted, id, caught_by);
     } else {
       const double max_tilt = max_insert_tilt_deg(2 * pose.radius_mm, pose.length_mm, rack.inner_diameter_mm);
@@ -314,6 +324,18 @@ std::optional<int> CellWorld::clear_jam(int tube_index) {
   return taken;
 }
 
+bool CellWorld::mouth_beam_interrupted(int tube_index) const {
+  const TubeState& t = tube(tube_index);
+  if (t.jammed_pellet) return true;
+  const std::int64_t now = t_ns_.value_or(0);
+  return now >= t.beam_from_ns && now < t.beam_until_ns;
+}
+
+void CellWorld::inject_jam(int tube_index) {
+  tube(tube_index);  // range check
+  jam_tube_ = tube_index;
+}
+
 std::vector<WorldEvent> CellWorld::drain_events() {
   std::vector<WorldEvent> out;
   out.swap(events_);
@@ -332,6 +354,7 @@ void CellWorld::clear_faults() {
   leak_from_ns_.reset();
   leak_announced_ = false;
   slip_at_ns_.reset();
+  jam_tube_.reset();
 }
 
 // Our own mapping from raw bits: std::uniform_real_distribution differs between libraries.

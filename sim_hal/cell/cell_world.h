@@ -30,13 +30,18 @@ struct CellWorldOptions {
   double vacuum_rise_tau_ms = 30;
   double vacuum_fall_tau_ms = 8;
   double blow_fall_tau_ms = 2;         // blow-off vents the cup much faster than the valve closing
-  double tool_radius_mm = 10;          // tool body behind the cup (for nudges)
-  double tool_length_mm = 80;
+  double tool_radius_mm = 10;          // gripper.tool_radius: tool body behind the cup (for nudges)
+  double tool_length_mm = 80;          // gripper.tool_length
   double nudge_contact_mm = 0.3;       // overlap of tool and pellet that counts as hitting it
   double nudge_extra_mm = 0.5;         // a hit pellet is pushed clear of the tool by this much more
   double nudge_max_step_mm = 3;        // at most this far per step
   double tube_drop_height_mm = 40;     // released higher above a mouth: it bounces off, misses
   double fall_scatter_mm = 2;          // a pellet falling into the bin lands within this of below
+  // Tube-mouth light barrier (docs/sim-cell-world.md): a pellet dropping in interrupts the beam
+  // this long after its release, for as long as the input sees it (a ~20 ms transit stretched by
+  // the amplifier's off-delay); a jammed pellet interrupts it until the jam is cleared.
+  double mouth_beam_delay_ms = 15;
+  double mouth_beam_pulse_ms = 150;
   double exposure_cell_mm = 0.25;      // exposure map resolution after the pile changes
 };
 
@@ -70,6 +75,8 @@ struct WorldEvent {
 struct TubeState {
   std::vector<int> contents;            // pellet ids, first inserted first
   std::optional<int> jammed_pellet;     // stuck in the mouth: the tube takes nothing until cleared
+  // The mouth beam is interrupted in [beam_from_ns, beam_until_ns) by the last pellet that went in.
+  std::int64_t beam_from_ns = 0, beam_until_ns = 0;
 };
 
 class CellWorld {
@@ -103,6 +110,9 @@ class CellWorld {
   const std::vector<int>& lost_pellets() const { return lost_; }
   // The operator clears a jam; returns the pellet taken out of the mouth (it leaves the world).
   std::optional<int> clear_jam(int tube_index);
+  // The tube-mouth light barrier now: a pellet passing (for mouth_beam_pulse_ms) or jammed in the
+  // mouth interrupts it; a pellet that misses the tube never does. Throws LimitError for a bad index.
+  bool mouth_beam_interrupted(int tube_index) const;
 
   // Events since the last drain, oldest first (the caller drains every cycle; they accumulate).
   std::vector<WorldEvent> drain_events();
@@ -113,6 +123,9 @@ class CellWorld {
   // At the first step at or after t_ns in which a pellet is held, it slips off the cup (once).
   void inject_slip(std::int64_t at_t_ns);
   void clear_faults();
+  // Test hook: the next pellet caught by that tube jams in its mouth although it would fit (a burr,
+  // a chip in the bore). Once; clear_faults() cancels it.
+  void inject_jam(int tube_index);
 
   // Everything that defines the world's future, as JSON (stable order, exact doubles).
   std::string snapshot_json() const;
@@ -153,6 +166,7 @@ class CellWorld {
   double leak_residual_mbar_ = 0;
   bool leak_announced_ = false;
   std::optional<std::int64_t> slip_at_ns_;
+  std::optional<int> jam_tube_;
 
   std::vector<WorldEvent> events_;
   std::uint64_t events_emitted_ = 0;

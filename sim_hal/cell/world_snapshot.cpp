@@ -37,6 +37,8 @@ std::string CellWorld::snapshot_json() const {
     nlohmann::ordered_json tube;
     tube["contents"] = t.contents;
     tube["jammed_pellet"] = optional_id(t.jammed_pellet);
+    tube["beam_from_ns"] = t.beam_from_ns;
+    tube["beam_until_ns"] = t.beam_until_ns;
     tubes.push_back(tube);
   }
   j["tubes"] = tubes;
@@ -44,6 +46,7 @@ std::string CellWorld::snapshot_json() const {
   j["leak_from_ns"] = leak_from_ns_ ? nlohmann::ordered_json(*leak_from_ns_) : nlohmann::ordered_json();
   j["leak_residual_mbar"] = leak_residual_mbar_;
   j["slip_at_ns"] = slip_at_ns_ ? nlohmann::ordered_json(*slip_at_ns_) : nlohmann::ordered_json();
+  j["jam_tube"] = optional_id(jam_tube_);
   j["events_emitted"] = events_emitted_;
   j["pile"] = nlohmann::ordered_json::parse(scene_to_json(pile()));
   return j.dump();

@@ -207,6 +207,9 @@ void SimCellServer::Impl::world_loop() {
     world_steps.fetch_add(1);
     modbus.set_discrete_input(map.input_vacuum_ok, out.inputs.vacuum_ok);
     modbus.set_discrete_input(map.input_part_present, out.inputs.part_present);
+    for (std::size_t t = 0; t < map.input_tube_mouth.size() && t < out.inputs.mouth_interrupted.size(); ++t) {
+      modbus.set_discrete_input(map.input_tube_mouth[t], out.inputs.mouth_interrupted[t]);
+    }
     modbus.set_input_register(map.register_vacuum_mbar,
                               static_cast<std::uint16_t>(std::clamp(std::lround(out.inputs.vacuum_mbar), 0L, 65535L)));
     for (const WorldEvent& e : out.events) {

@@ -38,7 +38,8 @@ StepOutcome CellStepper::step(std::int64_t t_ns, const Eigen::Isometry3d& T_base
   } else {
     t_ns_ = t_ns;
   }
-  out.inputs = {world_.vacuum_ok(), world_.part_present(), world_.vacuum_mbar()};
+  out.inputs = {world_.vacuum_ok(), world_.part_present(), world_.vacuum_mbar(), {}};
+  for (int k = 0; k < world_.tube_count(); ++k) out.inputs.mouth_interrupted.push_back(world_.mouth_beam_interrupted(k));
   out.events = world_.drain_events();
   for (const WorldEvent& e : out.events) {
     ++event_counts_[static_cast<std::size_t>(e.kind)];

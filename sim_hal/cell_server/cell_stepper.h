@@ -22,6 +22,7 @@ struct GripperInputsNow {
   bool vacuum_ok = false;
   bool part_present = false;
   double vacuum_mbar = 0;
+  std::vector<bool> mouth_interrupted;  // per tube: its mouth light barrier (CellWorld::mouth_beam_interrupted)
 };
 
 struct StepOutcome {

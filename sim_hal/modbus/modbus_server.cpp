@@ -55,6 +55,7 @@ struct ModbusGripperServer::Impl {
     settings.coils = grown(settings.coils, {m.coil_vacuum_on, m.coil_blow_off, m.coil_open, m.coil_close});
     settings.discrete_inputs = grown(settings.discrete_inputs,
         {m.input_vacuum_ok, m.input_part_present, m.input_open_reached, m.input_closed_reached});
+    for (int a : m.input_tube_mouth) settings.discrete_inputs = std::max(settings.discrete_inputs, a + 1);
     settings.input_registers = grown(settings.input_registers, {m.register_vacuum_mbar});
     settings.holding_registers = grown(settings.holding_registers, {settings.watchdog_register});
     mapping = modbus_mapping_new(settings.coils, settings.discrete_inputs,

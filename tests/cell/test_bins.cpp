@@ -80,36 +80,76 @@ TEST_CASE("the default demo bin (30 pellets, seed 1) is emptied", "[cell][bins]"
 
 // Whatever is left, the end is told right: bin_empty only with nothing in the bin, otherwise
 // nothing_pickable with pellets there; counts equal the world's; no pick failed (a false
-// pickable detection would have).
+// pickable detection would have). Every pellet counted inserted is in a tube of the world and
+// every pellet in a tube is counted: a release the tube does not take (jam, miss) is seen by the
+// tube-mouth beam and counted lost at the tube (issue 6: seed 2 once jammed tube 0 unnoticed).
 TEST_CASE("30-pellet demo bins end in the right state with exact counts", "[cell][bins]") {
   for (std::uint64_t seed : {1, 2, 4, 5}) {
     BinRun run(30, seed);
     run.run();
     INFO("seed " << seed << ", last cause " << run.controller.status().cause);
     const CellCounters c = run.controller.status().counters;
-    const int left = static_cast<int>(run.devices.world().pile().pellets.size());
+    const sim::CellWorld& world = run.devices.world();
+    const int left = static_cast<int>(world.pile().pellets.size());
+    int jammed = 0;
+    for (int t = 0; t < world.tube_count(); ++t) jammed += world.tube(t).jammed_pellet.has_value();
+    const int lost_at_tubes = static_cast<int>(world.lost_pellets().size()) + jammed;
     CHECK(run.recorder.entered("bin_empty") == (left == 0));
     CHECK(run.recorder.entered("nothing_pickable") == (left > 0));
-    CHECK(c.inserted + left == 30);
     CHECK(c.failed_picks == 0);
-    if (seed == 2) continue;  // the known jam below: counted inserted, not in a tube
     CHECK(c.inserted == run.devices.inserted_in_tubes());
-    CHECK(run.devices.world().lost_pellets().empty());
+    CHECK(c.lost_at_tube == lost_at_tubes);
+    CHECK(c.dropped == 0);
+    CHECK(c.inserted + c.lost_at_tube + left == 30);
+    // Every controller tube fill equals the world's.
+    const std::vector<TubeInfo> tubes = run.controller.tubes();
+    for (int t = 0; t < world.tube_count(); ++t) {
+      CHECK(tubes[static_cast<std::size_t>(t)].fill == static_cast<int>(world.tube(t).contents.size()));
+      if (world.tube(t).jammed_pellet) CHECK(tubes[static_cast<std::size_t>(t)].mark == TubeMark::jammed);
+    }
+    // A pellet the tube did not take is jammed in the mouth (the beam stays interrupted) or lost
+    // beside it; either way the tube is skipped from then on: at most one per tube.
+    for (int t = 0; t < world.tube_count(); ++t) {
+      if (tubes[static_cast<std::size_t>(t)].mark != TubeMark::jammed) CHECK(!world.tube(t).jammed_pellet);
+    }
+    CHECK(c.lost_at_tube <= world.tube_count());
   }
 }
 
-// Known bug (issue 6 note), a reproduction, hidden so CI stays green while it is open: with seed
-// 2 a pellet released 0.3 mm beyond the bore's clearance jams tube 0, and every later pellet
-// released over it falls beside the mouth (lost) yet is counted inserted: the controller only
-// sees the part leave the cup, the cell has no tube-mouth sensor. Run: test_cell_bins "[known_gap]".
-TEST_CASE("every pellet counted inserted is in a tube of the world, seed 2", "[.][known_gap]") {
-  for (std::uint64_t seed : {2}) {
+// Release error (world truth): the released pellet's centre from the tube axis, over the default
+// bins. BINS_SEEDS="1 2 3 4 5" (default) test_cell_bins "[.measure_release]" prints max and mean.
+TEST_CASE("measure the lateral release error over the default bins", "[.measure_release]") {
+  std::vector<std::uint64_t> seeds = {1, 2, 3, 4, 5};
+  if (const char* text = std::getenv("BINS_SEEDS")) {
+    seeds.clear();
+    for (char* end = nullptr; *text; text = end) {
+      const unsigned long long seed = std::strtoull(text, &end, 10);
+      if (end == text) break;
+      seeds.push_back(seed);
+    }
+  }
+  double max_all = 0, sum_all = 0;
+  std::size_t n_all = 0;
+  for (std::uint64_t seed : seeds) {
     BinRun run(30, seed);
     run.run();
-    INFO("seed " << seed);
-    CHECK(run.controller.status().counters.inserted == run.devices.inserted_in_tubes());
-    CHECK(run.devices.world().lost_pellets().empty());
+    const std::vector<double>& offsets = run.devices.release_offsets_mm();
+    double max_seed = 0, sum_seed = 0;
+    for (double offset : offsets) {
+      max_seed = std::max(max_seed, offset);
+      sum_seed += offset;
+    }
+    max_all = std::max(max_all, max_seed);
+    sum_all += sum_seed;
+    n_all += offsets.size();
+    std::printf("seed %llu: %zu releases, lateral max %.3f mm mean %.3f mm; inserted %d lost_at_tube %d in tubes %d\n",
+                static_cast<unsigned long long>(seed), offsets.size(), max_seed,
+                offsets.empty() ? 0.0 : sum_seed / static_cast<double>(offsets.size()),
+                run.controller.status().counters.inserted, run.controller.status().counters.lost_at_tube,
+                run.devices.inserted_in_tubes());
   }
+  std::printf("all: %zu releases, lateral max %.3f mm mean %.3f mm\n", n_all, max_all,
+              n_all ? sum_all / static_cast<double>(n_all) : 0.0);
 }
 
 // CELL_BINS="pellets seed p,p" runs one bin and prints its figures (measurements, not a test).

@@ -2,6 +2,7 @@
 #include "world_devices.h"
 
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <sstream>
 
@@ -82,13 +83,35 @@ WorldCellDevices::WorldCellDevices(const CellConfig& config, sim::Scene pile, st
       cache_(cache ? std::move(cache) : std::make_shared<ScanCache>()),
       pose_(to_isometry(config.robot.home) * to_isometry(config.gripper.T_flange_tcp)) {
   world_.step(t_ns_, pose_, false, false);
+  mouth_before_.assign(static_cast<std::size_t>(world_.tube_count()), false);
+  mouth_passes_.assign(static_cast<std::size_t>(world_.tube_count()), 0);
 }
 
 void WorldCellDevices::step_to(const Eigen::Isometry3d& T_base_tcp) {
   t_ns_ += kCycleNs;
   pose_ = T_base_tcp;
+  const std::optional<Cylinder> held_before = world_.held_pose();
   world_.step(t_ns_, pose_, vacuum_on_, blow_);
-  for (sim::WorldEvent& e : world_.drain_events()) events_.push_back(std::move(e));
+  for (sim::WorldEvent& e : world_.drain_events()) {
+    if (e.kind == sim::WorldEventKind::released && held_before) record_release(*held_before);
+    events_.push_back(std::move(e));
+  }
+  // The coupler's view of the mouth barriers, as the gripper driver counts them at every poll.
+  for (int k = 0; k < world_.tube_count(); ++k) {
+    const auto i = static_cast<std::size_t>(k);
+    const bool now = world_.mouth_beam_interrupted(k);
+    if (now && !mouth_before_[i]) ++mouth_passes_[i];
+    mouth_before_[i] = now;
+  }
+}
+
+// Lateral offset of the released pellet's centre from the nearest mouth axis (world truth).
+void WorldCellDevices::record_release(const Cylinder& pellet) {
+  double best = std::numeric_limits<double>::infinity();
+  for (const Eigen::Vector3d& mouth : config_.tubes.mouths_base_mm) {
+    best = std::min(best, (pellet.center_mm - mouth).head<2>().norm());
+  }
+  release_offsets_mm_.push_back(best);
 }
 
 void WorldCellDevices::hold(double ms) {
@@ -182,6 +205,10 @@ GripperReading WorldCellDevices::gripper() {
   g.vacuum_ok = world_.vacuum_ok();
   g.part_present = world_.part_present();
   g.vacuum_mbar = world_.vacuum_mbar();
+  if (!config_.gripper.input_tube_mouth.empty()) {
+    g.mouth_interrupted = mouth_before_;
+    g.mouth_passes = mouth_passes_;
+  }
   return g;
 }
 

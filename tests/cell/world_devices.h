@@ -47,6 +47,8 @@ class WorldCellDevices : public CellDevices {
   const std::vector<sim::WorldEvent>& events() const { return events_; }
   int count(sim::WorldEventKind kind) const;
   int inserted_in_tubes() const;  // pellets in all tubes (world truth)
+  // Per release: the pellet centre's horizontal distance from the nearest tube axis (world truth).
+  const std::vector<double>& release_offsets_mm() const { return release_offsets_mm_; }
 
   // Hooks.
   std::function<void(WorldCellDevices&)> before_move;  // at the start of every move
@@ -59,6 +61,7 @@ class WorldCellDevices : public CellDevices {
   void hold(double ms);
   void step_to(const Eigen::Isometry3d& T_base_tcp);
   void require_gripper() const;
+  void record_release(const Cylinder& pellet);
 
   CellConfig config_;
   sim::CellWorld world_;
@@ -68,6 +71,9 @@ class WorldCellDevices : public CellDevices {
   bool vacuum_on_ = false, blow_ = false;
   bool stop_ = false;
   std::vector<sim::WorldEvent> events_;
+  std::vector<double> release_offsets_mm_;
+  std::vector<bool> mouth_before_;            // beam per tube at the last step
+  std::vector<std::uint64_t> mouth_passes_;   // rising edges per tube
 };
 
 // The simulated cell's config (config/sim-cell.yaml, with robot.max_correction_angle 100 so a

@@ -91,7 +91,7 @@ TEST_CASE("targets beyond the total correction are refused", "[config][cross]") 
 TEST_CASE("gripper addresses and cup size", "[config][cross]") {
   const Case coil = edit("close: 3}", "close: 1}", "gripper.coils.close", "coils: {");
   CHECK(coil.message == coil.expected_prefix + "1 is already used by gripper.coils.blow_off");
-  const Case input = edit("closed_reached: 3}", "closed_reached: 0}",
+  const Case input = edit("closed_reached: 3,", "closed_reached: 0,",
                           "gripper.discrete_inputs.closed_reached", "discrete_inputs: {");
   CHECK(input.message ==
         input.expected_prefix + "0 is already used by gripper.discrete_inputs.vacuum_ok");

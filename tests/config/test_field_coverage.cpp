@@ -60,7 +60,8 @@ struct Gripper {
   double timeout;
   std::string tool;
   int coils[4], inputs[4], vacuum_register;
-  double vacuum_ok, cup, tilt;
+  double vacuum_ok, cup, tilt, tool_radius, tool_length;
+  std::vector<int> tube_mouth;
   int watchdog_register;
   double watchdog_time, watchdog_unit;
   KukaFrame tcp;
@@ -80,7 +81,7 @@ struct Classification {
 };
 struct Picking {
   double scan_speed, approach_distance, approach_speed, transfer_height, release_height,
-      vacuum_timeout;
+      pass_timeout, vacuum_timeout;
   int attempts;
   double retry_shift;
   int recovery_scans, picks_per_scan;

@@ -146,6 +146,61 @@ TEST_CASE("held pellet slightly off the tube axis jams; within the clearance it 
     const bool fits = offset < 0.3;  // (12.6 - 12) / 2
     CHECK(world.tube(4).contents.size() == (fits ? 1u : 0u));
     CHECK(world.tube(4).jammed_pellet.has_value() == !fits);
+    // The mouth beam: a pulse of mouth_beam_pulse_ms for the pellet that went in, steady for a jam.
+    CHECK(world.mouth_beam_interrupted(4));
+    CHECK_FALSE(world.mouth_beam_interrupted(3));
+    s.hold(200, false);
+    CHECK(world.mouth_beam_interrupted(4) == !fits);
+  }
+}
+
+TEST_CASE("the mouth beam: pulse timing, a jam keeps it interrupted, a miss never touches it", "[sim_cell][world]") {
+  const CellWorldOptions options;
+  {
+    CellWorld world(test_pile(), test_config(), options, 7);
+    Script s{world};
+    pick_standing(s);
+    s.move(cup_at({700, 36, 201}), 600, true);
+    std::int64_t released_ns = -1, first_ns = -1, last_ns = -1;
+    for (int i = 0; i < 100; ++i) {
+      s.hold(4, false);
+      for (const WorldEvent& e : world.drain_events())
+        if (e.kind == WorldEventKind::inserted) released_ns = e.t_ns;
+      if (world.mouth_beam_interrupted(4)) {
+        if (first_ns < 0) first_ns = s.t_ns;
+        last_ns = s.t_ns;
+      }
+    }
+    REQUIRE(released_ns > 0);
+    CHECK(static_cast<double>(first_ns - released_ns) * 1e-6 == Approx(options.mouth_beam_delay_ms).margin(4));
+    CHECK(static_cast<double>(last_ns - first_ns) * 1e-6 == Approx(options.mouth_beam_pulse_ms).margin(4));
+    CHECK_THROWS_AS(world.mouth_beam_interrupted(6), LimitError);
+  }
+  {
+    CellWorld world(test_pile(), test_config(), options, 7);
+    world.inject_jam(4);
+    Script s{world};
+    pick_standing(s);
+    s.move(cup_at({700, 36, 201}), 600, true);  // on the axis: it would fit
+    s.hold(400, false);
+    REQUIRE(world.tube(4).jammed_pellet == 1);
+    CHECK(world.mouth_beam_interrupted(4));
+    const auto jams = events_of(world.drain_events(), WorldEventKind::jammed);
+    REQUIRE(jams.size() == 1);
+    CHECK(jams[0].detail == "injected jam");
+    world.clear_jam(4);
+    CHECK_FALSE(world.mouth_beam_interrupted(4));
+  }
+  {
+    CellWorld world(test_pile(), test_config(), options, 7);
+    Script s{world};
+    pick_standing(s);
+    s.move(cup_at({715, 36, 201}), 600, true);  // 15 mm beside the mouth: beside the rack
+    for (int i = 0; i < 100; ++i) {
+      s.hold(4, false);
+      for (int t = 0; t < world.tube_count(); ++t) CHECK_FALSE(world.mouth_beam_interrupted(t));
+    }
+    CHECK(world.lost_pellets().size() == 1);
   }
 }
 
