@@ -45,7 +45,7 @@ struct ScannerSpec {
   KukaFrame T_flange_sensor;                 // scanner mount on the flange
   double max_mount_deviation = 0.02;         // refuse a mount matrix further from orthonormal
   // Where the daemon gets profiles: "sim" (pelletcell-sim's profile stream at address:port),
-  // "replay" (a recorded profile file), "llt" (a real scanCONTROL; needs the vendor library).
+  // "replay" (a recorded profile file), "llt" (a real scanCONTROL over GigE Vision, through Aravis).
   std::string driver = "sim";
   std::string address = "127.0.0.1";
   std::uint16_t port = 32001;

@@ -40,7 +40,15 @@ class FakeGigECamera {
 
   explicit FakeGigECamera(Options options = {}) : options_(std::move(options)) {
     lock_port();
-    start();
+    try {
+      start();
+    } catch (...) {
+      // No destructor runs for a throwing constructor: release the machine-wide lock here, or the
+      // next fake camera in this process waits for it until its timeout.
+      ::close(lock_fd_);
+      lock_fd_ = -1;
+      throw;
+    }
   }
   ~FakeGigECamera() {
     stop();
