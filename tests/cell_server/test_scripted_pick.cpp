@@ -139,7 +139,7 @@ const Eigen::Vector3d kTube2(700, -12, 180);
 
 TEST_CASE("real drivers: a misplaced cup leaks, a sealed cup gives vacuum ok, the pellet lands in the aligned tube",
           "[cell_server][pick][integration]") {
-  Cell cell(7, "on sealed 1 rsi_silence 200\non inserted 1 modbus_down 300\n");
+  Cell cell(7, "on sealed 1 rsi_silence 280\non inserted 1 modbus_down 300\n");
   // The cup over the gap between the two pellets: no seal, the generator runs against a leak; the
   // daemon would give up after its vacuum timeout.
   CHECK_FALSE(cell.try_pick_at({500, 0, 116}, cell.daemon_vacuum_timeout()));
@@ -152,8 +152,9 @@ TEST_CASE("real drivers: a misplaced cup leaks, a sealed cup gives vacuum ok, th
 
   REQUIRE(cell.try_pick_at(kCap, kGenerous));
   CHECK(cell.wait_vacuum_level(cell.config.gripper.vacuum_ok_mbar, kGenerous));
-  // The seal silenced the robot for 200 ms: the driver saw the link drop and come back within
-  // the same session (shorter than the RSI timeout), and the lift still works.
+  // The seal silenced the robot for 280 ms: past link_lost_cycles (50 cycles = 200 ms; a silence
+  // of exactly 200 ms raced that threshold) and inside Timeout (100 cycles): the driver saw the
+  // link drop and come back within the same session, and the lift still works.
   CHECK(test_wait([&] { return cell.arm.driver().status().counters.link_losses >= 1; }, kGenerous));
   cell.arm.move_cup(cup_at(kCap + Eigen::Vector3d(0, 0, 84)), kSlow);
   CHECK(cell.arm.driver().session() == 1);
@@ -180,12 +181,16 @@ TEST_CASE("real drivers: a misplaced cup leaks, a sealed cup gives vacuum ok, th
   CHECK(test_wait([&] { return cell.gripper->status().connections >= 2 && cell.gripper->status().connected; }, kGenerous));
   CHECK(cell.server->stats().faults_applied == 2);
 
-  // Loop program: after the daemon ends the session, a new one starts where the robot stands.
+  // Loop program: after the daemon ends the session, the robot takes the way back to
+  // robot.rsi_start (what the generated KRL program does before RSI_ON, docs/daemon.md "Where an
+  // RSI session starts") and the new session starts there, not where the robot stood.
   const Eigen::Isometry3d T_base_flange_here = cell.arm.flange();
+  const Eigen::Isometry3d T_base_flange_start = to_isometry(cell.config.robot.rsi_start);
+  REQUIRE(translation_distance_mm(T_base_flange_here, T_base_flange_start) > 10);
   cell.arm.end_session();
   const KukaFrame restart = cell.arm.wait_for_session(2);
-  CHECK(translation_distance_mm(to_isometry(restart), T_base_flange_here) < 0.1);
-  CHECK(rotation_distance_deg(to_isometry(restart), T_base_flange_here) < 0.01);
+  CHECK(translation_distance_mm(to_isometry(restart), T_base_flange_start) < 0.1);
+  CHECK(rotation_distance_deg(to_isometry(restart), T_base_flange_start) < 0.01);
   CHECK(cell.server->stats().rsi_sessions == 2);
   // ... and the new session moves the robot from there.
   cell.arm.move_cup(cup_at(kTube2 + Eigen::Vector3d(0, 0, 60)), kFast);
