@@ -68,6 +68,8 @@ struct CellController::Impl {
   // --- recovery.cpp: nothing pickable, beyond other views ---
   enum class RecoveryPick { none, picked, failed, no_tube };
   RecoveryPick try_turned_pick(const PlannedScan& scan);  // one wall-blocked pellet, cup turned
+  // After a clean batch: the wall-blocked pellets of the same scan that no batch pick came near.
+  RecoveryPick turned_picks_after_batch(const PlannedScan& scan);
   std::string unreachable_release(const Detection& det, const PickCandidate& pick) const;  // "": reachable
   // The part on the cup after the lift, or nothing (every attempt failed, or it dropped).
   std::optional<HeldPart> pick(const PlannedScan& scan, int detection);

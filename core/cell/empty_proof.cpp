@@ -115,16 +115,41 @@ EmptyProof empty_once_picked(const CellConfig& config, const PointCloud& cloud,
   return out;
 }
 
+bool untouched_by_batch(const std::vector<Detection>& detections, const PickPlan& plan, int k,
+                        const PickParams& params, std::string* why) {
+  constexpr double kUntouchedMm = 2.0;
+  const double tool_r = std::max(0.5 * params.cup_diameter_mm, params.tool_radius_mm);
+  const double tool_length = params.tool_length_mm > 0 ? params.tool_length_mm : 80.0;
+  const std::vector<Eigen::Vector3d> surface = sample_surface(detections[static_cast<std::size_t>(k)].pose, 1.0);
+  for (int b : plan.batch) {
+    if (b == k) continue;
+    const auto bi = static_cast<std::size_t>(b);
+    const PickCandidate& pick = plan.picks[bi];
+    Cylinder tool;
+    tool.axis = pick.approach.normalized();
+    tool.radius_mm = tool_r;
+    tool.length_mm = tool_length;
+    tool.center_mm = pick.pick_point_mm + 0.5 * tool_length * tool.axis;
+    for (const Eigen::Vector3d& p : surface) {
+      if (surface_distance(detections[bi].pose, p) < kUntouchedMm || surface_distance(tool, p) < kUntouchedMm) {
+        if (why) {
+          *why = "detection " + std::to_string(k) + " is within " + fixed(kUntouchedMm, 0) + " mm of batch pellet " +
+                 std::to_string(b) + " or its tool path";
+        }
+        return false;
+      }
+    }
+  }
+  return true;
+}
+
 EmptyProof only_unpickable_left(const CellConfig& config, const PickParams& params, const PointCloud& cloud,
                                 const std::vector<Detection>& detections, const PickPlan& plan,
                                 const std::vector<int>& passes, const EmptyProofLimits& limits) {
   constexpr double kTiltMarginDeg = 2.0;
-  constexpr double kUntouchedMm = 2.0;
   EmptyProof out;
   const std::vector<bool> in_batch = batch_mask(detections, plan.batch);
   std::vector<int> left;
-  const double tool_r = std::max(0.5 * params.cup_diameter_mm, params.tool_radius_mm);
-  const double tool_length = params.tool_length_mm > 0 ? params.tool_length_mm : 80.0;
   for (std::size_t k = 0; k < detections.size(); ++k) {
     if (in_batch[k]) continue;
     const Cylinder& kept = detections[k].pose;
@@ -132,23 +157,7 @@ EmptyProof only_unpickable_left(const CellConfig& config, const PickParams& para
       out.why = "detection " + std::to_string(k) + " is not in the batch and not beyond the cup's tilt";
       return out;
     }
-    const std::vector<Eigen::Vector3d> surface = sample_surface(kept, 1.0);
-    for (int b : plan.batch) {
-      const auto bi = static_cast<std::size_t>(b);
-      const PickCandidate& pick = plan.picks[bi];
-      Cylinder tool;
-      tool.axis = pick.approach.normalized();
-      tool.radius_mm = tool_r;
-      tool.length_mm = tool_length;
-      tool.center_mm = pick.pick_point_mm + 0.5 * tool_length * tool.axis;
-      for (const Eigen::Vector3d& p : surface) {
-        if (surface_distance(detections[bi].pose, p) < kUntouchedMm || surface_distance(tool, p) < kUntouchedMm) {
-          out.why = "detection " + std::to_string(k) + " is within " + fixed(kUntouchedMm, 0) +
-                    " mm of batch pellet " + std::to_string(b) + " or its tool path";
-          return out;
-        }
-      }
-    }
+    if (!untouched_by_batch(detections, plan, static_cast<int>(k), params, &out.why)) return out;
     left.push_back(static_cast<int>(k));
   }
   if (left.empty()) {

@@ -37,6 +37,11 @@ EmptyProof empty_once_picked(const CellConfig& config, const PointCloud& cloud,
                              const std::vector<Detection>& detections, const std::vector<int>& batch,
                              const std::vector<int>& passes, const EmptyProofLimits& limits = {});
 
+// Whether no pick of plan's batch can have moved detection k: its surface more than 2 mm from every
+// other batch pellet and every batch pick's tool path. Else false, and *why (if given) says which.
+bool untouched_by_batch(const std::vector<Detection>& detections, const PickPlan& plan, int k,
+                        const PickParams& params, std::string* why = nullptr);
+
 // The same proof for a batch that leaves pellets the cup can never take: each detection not in the
 // batch is tilted so that no face of it comes within params.cup_max_tilt_deg (+ 2 deg) of
 // vertical (a property of its pose: no view changes it), and no pick of the batch can have moved

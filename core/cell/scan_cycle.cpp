@@ -130,6 +130,10 @@ void CellController::Impl::run_cycle() {
                                                  ": scan or start retries, stop ends");
       return;
     }
+    if (config.picking.turned_after_batch && batch_went_cleanly(scan, limit, before) &&
+        turned_picks_after_batch(scan) == RecoveryPick::no_tube) {
+      return;
+    }
   }
 }
 

@@ -179,6 +179,10 @@ struct PickingPolicy {
   // End the bin without the scan that would only show it empty, when the last batch's scan proves
   // the batch is all the bin holds and every pick of it went cleanly (docs/cell-controller.md).
   bool infer_empty = false;
+  // After a batch that went cleanly, pick the wall-blocked pellets of the same scan that no batch
+  // pick came near with the cup turned on their mantle (core/cell/recovery.cpp), instead of only
+  // after a rescan that found nothing else pickable.
+  bool turned_after_batch = false;
 };
 
 // The daemon process (overridable on its command line; systemd sets the directories).

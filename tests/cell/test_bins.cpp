@@ -35,7 +35,9 @@ struct BinRun {
   Recorder recorder;
   CellController controller;
   BinRun(int pellets, std::uint64_t seed, std::vector<int> passes = {})
-      : config(with_passes(sim_cell_config(), std::move(passes))),
+      : BinRun(with_passes(sim_cell_config(), std::move(passes)), pellets, seed) {}
+  BinRun(CellConfig cell, int pellets, std::uint64_t seed)
+      : config(std::move(cell)),
         devices(config, demo_pile(config, pellets, seed), 11),
         controller(config, devices, store, recorder) {
     recorder.controller = &controller;
@@ -76,6 +78,35 @@ TEST_CASE("the default demo bin (30 pellets, seed 1) is emptied", "[cell][bins]"
   CHECK(run.devices.world().pile().pellets.empty());
   CHECK(run.devices.inserted_in_tubes() == 30);
   CHECK(status.counters.inserted == 30);
+}
+
+// picking.turned_after_batch: the default bin's first batches leave a wall-blocked pellet that no
+// batch pick comes near; it is picked from the same scan with the cup turned on its mantle, so the
+// rescan that would only show it again is not made. Same bin with the option off: more scans.
+TEST_CASE("a wall-blocked pellet the batch left untouched is picked from the same scan", "[cell][bins]") {
+  BinRun on(30, 1);
+  REQUIRE(on.config.picking.turned_after_batch);
+  on.run();
+  int after_batch = 0;
+  for (const auto& e : on.recorder.events)
+    if (e["kind"] == "recovery" && e.value("after_batch", false)) ++after_batch;
+  CHECK(after_batch >= 1);
+  CHECK(on.devices.world().pile().pellets.empty());
+  CHECK(on.devices.inserted_in_tubes() == 30);
+  CHECK(on.controller.status().counters.failed_picks == 0);
+
+  CellConfig off_config = sim_cell_config();
+  off_config.picking.turned_after_batch = false;
+  BinRun off(off_config, 30, 1);
+  off.run();
+  int off_after_batch = 0;
+  for (const auto& e : off.recorder.events)
+    if (e["kind"] == "recovery" && e.value("after_batch", false)) ++off_after_batch;
+  CHECK(off_after_batch == 0);
+  CHECK(off.devices.inserted_in_tubes() == 30);
+  INFO("scans with the option " << on.controller.status().counters.scans << ", without "
+                                << off.controller.status().counters.scans);
+  CHECK(on.controller.status().counters.scans < off.controller.status().counters.scans);
 }
 
 // Whatever is left, the end is told right: bin_empty only with nothing in the bin, otherwise

@@ -87,6 +87,7 @@ struct Picking {
   int recovery_scans, picks_per_scan;
   std::vector<int> scan_passes;
   bool infer_empty;
+  bool turned_after_batch;
 };
 struct Daemon {
   std::string state_dir, socket, group, log_level;
