@@ -67,9 +67,9 @@ struct CellController::Impl {
   void resolve_open_step();
   // --- recovery.cpp: nothing pickable, beyond other views ---
   enum class RecoveryPick { none, picked, failed, no_tube };
-  RecoveryPick try_turned_pick(const PlannedScan& scan);  // one wall-blocked pellet, cup turned
-  // After a clean batch: the wall-blocked pellets of the same scan that no batch pick came near.
-  RecoveryPick turned_picks_after_batch(const PlannedScan& scan);
+  // Wall-blocked pellets picked with the cup turned on the mantle: one as nothing-pickable
+  // recovery, or after a clean batch those of the same scan that no batch pick came near.
+  RecoveryPick pick_turned(const PlannedScan& scan, bool after_batch);
   std::string unreachable_release(const Detection& det, const PickCandidate& pick) const;  // "": reachable
   // The part on the cup after the lift, or nothing (every attempt failed, or it dropped).
   std::optional<HeldPart> pick(const PlannedScan& scan, int detection);

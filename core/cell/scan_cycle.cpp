@@ -66,7 +66,7 @@ void CellController::Impl::run_cycle() {
       // A wall-blocked pellet first: turning the cup on its mantle changes more than another view.
       if (!scan.detections.empty() && turned_picks < config.picking.max_recovery_scans) {
         ++turned_picks;
-        const RecoveryPick turned = try_turned_pick(scan);
+        const RecoveryPick turned = pick_turned(scan, false);
         if (turned == RecoveryPick::no_tube) return;
         if (turned != RecoveryPick::none) {  // the pile changed (or the cup touched it): look again
           tried.clear();
@@ -131,7 +131,7 @@ void CellController::Impl::run_cycle() {
       return;
     }
     if (config.picking.turned_after_batch && batch_went_cleanly(scan, limit, before) &&
-        turned_picks_after_batch(scan) == RecoveryPick::no_tube) {
+        pick_turned(scan, true) == RecoveryPick::no_tube) {
       return;
     }
   }
