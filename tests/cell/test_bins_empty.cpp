@@ -7,9 +7,7 @@
 #include <iostream>
 #include <sstream>
 
-#include "harness.h"
-#include "sim_hal/world/pile.h"
-#include "world_devices.h"
+#include "bin_run.h"
 
 using namespace pelletcell;
 using namespace pelletcell::cell;
@@ -43,18 +41,11 @@ TEST_CASE("no demo bin ends bin_empty with a pellet left in the world", "[cell][
   int inferred = 0;
   for (int pellets : {10, 30}) {
     for (std::uint64_t seed : seeds()) {
-      sim::PileOptions options;
-      options.pellets = pellets;
-      options.seed = seed;
-      WorldCellDevices devices(config, sim::generate_pile(options, config.pellet, config.bin, config.classification),
-                               11);
-      devices.scan_speed_mm_s = config.picking.scan_speed_mm_s;
-      MemoryJournalStore store;
-      Recorder recorder;
-      CellController controller(config, devices, store, recorder);
-      recorder.controller = &controller;
-      REQUIRE(controller.command("start").empty());
-      controller.run();
+      BinRun run(config, pellets, static_cast<std::uint64_t>(seed));
+      run.run();
+      WorldCellDevices& devices = run.devices;
+      const Recorder& recorder = run.recorder;
+      CellController& controller = run.controller;
       const CellStatus status = controller.status();
       const int left = static_cast<int>(devices.world().pile().pellets.size());
       const auto [end, cause] = end_of(recorder);
@@ -82,18 +73,11 @@ TEST_CASE("measure scans per bin with and without the inference", "[.measure_emp
   int all_picks = 0, all_scans = 0;
   for (int pellets : {10, 30}) {
     for (std::uint64_t seed : seeds()) {
-      sim::PileOptions options;
-      options.pellets = pellets;
-      options.seed = seed;
-      WorldCellDevices devices(config, sim::generate_pile(options, config.pellet, config.bin, config.classification),
-                               11);
-      devices.scan_speed_mm_s = config.picking.scan_speed_mm_s;
-      MemoryJournalStore store;
-      Recorder recorder;
-      CellController controller(config, devices, store, recorder);
-      recorder.controller = &controller;
-      REQUIRE(controller.command("start").empty());
-      controller.run();
+      BinRun run(config, pellets, static_cast<std::uint64_t>(seed));
+      run.run();
+      WorldCellDevices& devices = run.devices;
+      const Recorder& recorder = run.recorder;
+      CellController& controller = run.controller;
       const CellStatus s = controller.status();
       std::string batches;
       for (const auto& scan : recorder.of_kind("scan")) batches += std::to_string(scan["batch"].size()) + " ";
