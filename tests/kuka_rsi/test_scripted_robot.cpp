@@ -276,12 +276,14 @@ TEST_CASE("while the RSI thread is stopped the standby answers with the last cor
   CHECK(rig.x_for(1016, 0) == 3.0);  // the RSI thread again: one step on from what the robot has
   CHECK(rig.x_for(1020, 0) == 4.0);
 
+  // The counters and the cycle log are written after the reply is sent: the robot can have the
+  // last reply before the driver has counted it.
+  REQUIRE(wait_until([&] { return rig.driver.recent_cycles(32).size() == 6; }));
   const auto status = rig.driver.status();
   CHECK(status.counters.standby_replies == 2);
   CHECK(status.counters.replies == 6);
   CHECK(status.counters.held_cycles == 0);  // the hold rule did not run: Delay stayed 0
   CHECK(status.state == RsiState::active);  // the standby's telegrams kept the link-loss clock going
-  REQUIRE(wait_until([&] { return rig.driver.recent_cycles(32).size() == 6; }));
   const auto log = rig.driver.recent_cycles(32);
   CHECK(log[2].ipoc == 1008);
   CHECK(log[2].standby);
