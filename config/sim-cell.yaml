@@ -48,6 +48,25 @@ scanner:
   address: 127.0.0.1            # profile source (sim: the pelletcell-sim process)
   port: 32001
   time_offset_ms: -2.5          # measured on the simulated cell (docs/cell-devices.md)
+  # The real scanCONTROL driver (driver: llt; docs/llt-driver.md), unused by sim and replay; the
+  # defaults of cell_config.h. Raw values -1 and strings "" are not written (the sensor keeps its own).
+  llt:
+    expected_vendor: MICRO-EPSILON   # case-insensitive part of the GenICam vendor name; "" = any
+    transfer_mode: partial_xz        # partial_xz, full or container
+    reflection: 0                    # full mode: which of the 4 reflections
+    transmission_feature: TransmissionType
+    transmission_value: ""
+    trigger_value: -1
+    laser_power_value: -1
+    rearrangement_value: -1
+    container: {fields: [x, z], byte_order: big_endian, profiles_per_container: 32}
+    packet_size: 0                   # GevSCPSPacketSize; 0 = as the device has it
+    heartbeat_timeout_ms: 0          # 0 = as the device has it
+    stream_timeout_ms: 0             # 0 = off (an external trigger may pause)
+    aravis_buffers: 8
+    pool_buffers: 32
+    # GigE Vision addresses, 0 = not written
+    registers: {exposure: 0xf0f0081c, idle: 0xf0f00800, trigger: 0xf0f00830, laser_power: 0xf0f00824, rearrangement: 0, heartbeat_timeout: 0x938}
 
 robot:
   rsi_listen_address: 127.0.0.1

@@ -29,6 +29,43 @@ struct TubeRackSpec {
   int capacity = 0;  // pellets per tube
 };
 
+// scanner.llt: settings of the real scanCONTROL driver (driver "llt", hal/llt_scanner,
+// docs/llt-driver.md); the sim and replay sources ignore them. Where our reference gives no value
+// (unverified) the sensor keeps its own unless one is set: -1 / "" = not written.
+struct LltContainerSpec {
+  std::vector<std::string> fields{"x", "z"};  // per row, in order: x, z, skip (any other u16 field)
+  bool little_endian = false;                 // the fields' byte order (the stamp is big-endian)
+  int profiles_per_container = 32;            // image height: rows per GVSP buffer
+};
+
+// GigE Vision register addresses (32-bit, multiple of 4); 0 = not written.
+struct LltRegistersSpec {
+  std::uint64_t exposure = 0xf0f0081c;
+  std::uint64_t idle = 0xf0f00800;
+  std::uint64_t trigger = 0xf0f00830;
+  std::uint64_t laser_power = 0xf0f00824;
+  std::uint64_t rearrangement = 0;
+  std::uint64_t heartbeat_timeout = 0x938;
+};
+
+struct LltSpec {
+  std::string expected_vendor = "MICRO-EPSILON";  // "" = any vendor
+  std::string transfer_mode = "partial_xz";       // partial_xz | full | container
+  int reflection = 0;                             // full mode: which of the 4 reflections
+  std::string transmission_feature = "TransmissionType";
+  std::string transmission_value;                 // "" = not written
+  std::int64_t trigger_value = -1;                // raw register values; -1 = not written
+  std::int64_t laser_power_value = -1;
+  std::int64_t rearrangement_value = -1;
+  LltContainerSpec container;
+  int packet_size = 0;                            // GevSCPSPacketSize bytes; 0 = the device's
+  int heartbeat_timeout_ms = 0;                   // 0 = the device's
+  double stream_timeout_ms = 0;                   // no buffer this long while acquiring: reconnect; 0 = off
+  int aravis_buffers = 8;
+  int pool_buffers = 32;
+  LltRegistersSpec registers;
+};
+
 struct ScannerSpec {
   std::string model = "scanCONTROL 29xx-100";
   int points_per_profile = 1280;
@@ -52,6 +89,7 @@ struct ScannerSpec {
   // Added to every profile's time before the pose lookup: the lag between the robot's reported
   // pose and the scanner's shutter that a timing calibration measures once per cell.
   double time_offset_ms = 0;
+  LltSpec llt;  // driver "llt" only
 };
 
 struct WorkspaceBox {

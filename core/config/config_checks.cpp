@@ -90,6 +90,28 @@ void check_bin_and_tubes(const CellConfig& config, const SourceMap& source) {
   }
 }
 
+// A raw value the driver would skip for want of an address is a config mistake, not a default.
+void check_llt(const LltSpec& llt, const SourceMap& source) {
+  const struct {
+    std::int64_t value;
+    std::uint64_t address;
+    const char* value_key;
+    const char* register_key;
+  } writes[] = {{llt.trigger_value, llt.registers.trigger, "trigger_value", "trigger"},
+                {llt.laser_power_value, llt.registers.laser_power, "laser_power_value", "laser_power"},
+                {llt.rearrangement_value, llt.registers.rearrangement, "rearrangement_value", "rearrangement"},
+                {llt.heartbeat_timeout_ms > 0 ? llt.heartbeat_timeout_ms : -1, llt.registers.heartbeat_timeout,
+                 "heartbeat_timeout_ms", "heartbeat_timeout"}};
+  for (const auto& write : writes) {
+    if (write.value >= 0 && write.address == 0) {
+      source.fail_at(std::string("scanner.llt.") + write.value_key,
+                     std::to_string(write.value) + " is set but scanner.llt.registers." + write.register_key +
+                         " is 0 (not written): give the address or set " +
+                         (write.value_key == std::string("heartbeat_timeout_ms") ? "0" : "-1"));
+    }
+  }
+}
+
 void check_scanner(const ScannerSpec& scanner, const SourceMap& source) {
   if (!is_ipv4_address(scanner.address)) {
     source.fail_at("scanner.address",
@@ -104,6 +126,7 @@ void check_scanner(const ScannerSpec& scanner, const SourceMap& source) {
     source.fail_at("scanner.detector_p_sensor",
                    "is at the laser origin; triangulation needs a baseline of at least 1 mm");
   }
+  check_llt(scanner.llt, source);
 }
 
 bool is_identifier(const std::string& text) {

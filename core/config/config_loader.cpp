@@ -3,6 +3,7 @@
 #include "core/config/config_loader.h"
 
 #include <algorithm>
+#include <cctype>
 #include <cerrno>
 #include <cstdlib>
 #include <cstring>
@@ -81,13 +82,101 @@ TubeRackSpec read_tubes(MapReader& root) {
   return out;
 }
 
-ScannerSpec read_scanner(MapReader& root) {
+// GigE Vision registers are 32-bit words at 32-bit addresses (GVCP READREG/WRITEREG).
+constexpr long long kMaxRegister = 0xFFFFFFFFLL;
+
+bool is_feature_name(const std::string& text) {
+  return !text.empty() && text.size() <= 64 && !std::isdigit(static_cast<unsigned char>(text.front())) &&
+         std::all_of(text.begin(), text.end(),
+                     [](char c) { return std::isalnum(static_cast<unsigned char>(c)) || c == '_'; });
+}
+
+LltContainerSpec read_llt_container(MapReader& llt, const SourceMap& source) {
+  MapReader section = llt.map("container", {"fields", "byte_order", "profiles_per_container"});
+  LltContainerSpec out;
+  constexpr std::size_t kMaxFields = 64;
+  out.fields = section.text_list("fields", kMaxFields);
+  const std::string where = section.child_path("fields");
+  bool known = true;
+  for (std::size_t i = 0; i < out.fields.size(); ++i) {
+    const std::string& field = out.fields[i];
+    if (field != "x" && field != "z" && field != "skip") {
+      known = false;
+      source.report_at(where, "item " + std::to_string(i) + " '" + config_detail::printable(field) +
+                                  "' is not one of: x, z, skip");
+    }
+  }
+  const auto count = [&](const char* name) { return std::count(out.fields.begin(), out.fields.end(), name); };
+  if (known && (count("z") != 1 || count("x") > 1)) {
+    source.report_at(where, "needs exactly one z and at most one x (skip for any other field)");
+  }
+  out.little_endian = section.choice("byte_order", {"big_endian", "little_endian"}) == "little_endian";
+  out.profiles_per_container = section.integer("profiles_per_container", 1, 8192);
+  return out;
+}
+
+LltRegistersSpec read_llt_registers(MapReader& llt, const SourceMap& source) {
+  MapReader section = llt.map(
+      "registers", {"exposure", "idle", "trigger", "laser_power", "rearrangement", "heartbeat_timeout"});
+  const auto address = [&](const char* key) {
+    const long long value = section.integer_or_hex(key, 0, kMaxRegister);
+    if (value % 4 != 0) {
+      source.report_at(section.child_path(key), "is not a multiple of 4 (registers are 32-bit words)");
+    }
+    return static_cast<std::uint64_t>(value);
+  };
+  LltRegistersSpec out;
+  out.exposure = address("exposure");
+  out.idle = address("idle");
+  out.trigger = address("trigger");
+  out.laser_power = address("laser_power");
+  out.rearrangement = address("rearrangement");
+  out.heartbeat_timeout = address("heartbeat_timeout");
+  return out;
+}
+
+LltSpec read_llt(MapReader& scanner, const SourceMap& source) {
+  MapReader section = scanner.map(
+      "llt", {"expected_vendor", "transfer_mode", "reflection", "transmission_feature", "transmission_value",
+              "trigger_value", "laser_power_value", "rearrangement_value", "container", "packet_size",
+              "heartbeat_timeout_ms", "stream_timeout_ms", "aravis_buffers", "pool_buffers", "registers"});
+  LltSpec out;
+  out.expected_vendor = section.text_or_empty("expected_vendor");
+  out.transfer_mode = section.choice("transfer_mode", {"partial_xz", "full", "container"});
+  out.reflection = section.integer("reflection", 0, 3);
+  const std::size_t errors_before = source.recorded();  // no second error about a stand-in
+  out.transmission_feature = section.text("transmission_feature");
+  if (source.recorded() == errors_before && !is_feature_name(out.transmission_feature)) {
+    source.report_at(section.child_path("transmission_feature"),
+                     "'" + config_detail::printable(out.transmission_feature) + "' is not a GenICam feature name");
+  }
+  out.transmission_value = section.text_or_empty("transmission_value");
+  out.trigger_value = section.integer_or_hex("trigger_value", -1, kMaxRegister);
+  out.laser_power_value = section.integer_or_hex("laser_power_value", -1, kMaxRegister);
+  out.rearrangement_value = section.integer_or_hex("rearrangement_value", -1, kMaxRegister);
+  out.container = read_llt_container(section, source);
+  out.packet_size = section.integer("packet_size", 0, 16384);
+  constexpr int kMinPacket = 576;  // the smallest datagram every IPv4 host takes; less is a typo
+  if (out.packet_size != 0 && out.packet_size < kMinPacket) {
+    source.report_at(section.child_path("packet_size"),
+                     std::to_string(out.packet_size) + " is below " + std::to_string(kMinPacket) +
+                         " bytes (0 leaves the device's)");
+  }
+  out.heartbeat_timeout_ms = section.integer("heartbeat_timeout_ms", 0, 600000);
+  out.stream_timeout_ms = section.number("stream_timeout_ms", closed(0, 3600000));
+  out.aravis_buffers = section.integer("aravis_buffers", 2, 1024);
+  out.pool_buffers = section.integer("pool_buffers", 2, 4096);
+  out.registers = read_llt_registers(section, source);
+  return out;
+}
+
+ScannerSpec read_scanner(MapReader& root, const SourceMap& source) {
   MapReader section =
       root.map("scanner", {"model", "points_per_profile", "profile_rate_hz", "exposure_us", "z_min",
                            "z_max", "fan_half_angle", "detector_p_sensor", "max_incidence",
                            "noise_sigma", "outlier_probability", "clock_drift_ppm",
                            "clock_offset_s", "T_flange_sensor", "max_mount_deviation", "driver",
-                           "address", "port", "time_offset_ms"});
+                           "address", "port", "time_offset_ms", "llt"});
   ScannerSpec out;
   out.model = section.text("model");
   out.points_per_profile = section.integer("points_per_profile", 2, 8192);
@@ -109,6 +198,7 @@ ScannerSpec read_scanner(MapReader& root) {
   out.address = section.text("address");
   out.port = read_port(section, "port");
   out.time_offset_ms = section.number("time_offset_ms", closed(-1000, 1000));
+  out.llt = read_llt(section, source);
   return out;
 }
 
@@ -334,23 +424,32 @@ CellConfig read_cell(const YAML::Node& document, SourceMap& source) {
       source);
   CellConfig config;
   config.source_path = source.file();
-  config.pellet = read_pellet(root);
-  config.bin = read_bin(root);
-  config.tubes = read_tubes(root);
-  config.scanner = read_scanner(root);
-  config.robot = read_robot(root);
-  config.gripper = read_gripper(root, source);
-  config.camera = read_camera(root);
-  config.classification = read_classification(root);
-  config.picking = read_picking(root, source);
-  config.daemon = read_daemon(root);
+  // When collecting, an error that ends one section's reading is recorded and the next section read.
+  const auto section = [&](auto& field, auto read) {
+    if (!source.collecting()) {
+      field = read();
+      return;
+    }
+    try {
+      field = read();
+    } catch (const ConfigError& error) {
+      source.record(error.what());
+    }
+  };
+  section(config.pellet, [&] { return read_pellet(root); });
+  section(config.bin, [&] { return read_bin(root); });
+  section(config.tubes, [&] { return read_tubes(root); });
+  section(config.scanner, [&] { return read_scanner(root, source); });
+  section(config.robot, [&] { return read_robot(root); });
+  section(config.gripper, [&] { return read_gripper(root, source); });
+  section(config.camera, [&] { return read_camera(root); });
+  section(config.classification, [&] { return read_classification(root); });
+  section(config.picking, [&] { return read_picking(root, source); });
+  section(config.daemon, [&] { return read_daemon(root); });
   return config;
 }
 
-}  // namespace
-
-CellConfig parse_cell_config(std::string_view yaml_text, const std::string& source_name) {
-  SourceMap source(source_name);
+CellConfig parse_with(std::string_view yaml_text, SourceMap& source) {
   CellConfig config;
   try {
     config = read_cell(config_detail::parse_single_document(yaml_text, source), source);
@@ -358,11 +457,12 @@ CellConfig parse_cell_config(std::string_view yaml_text, const std::string& sour
     // Should not happen (the reader checks node kinds first); keep it a ConfigError regardless.
     source.fail(error.mark.is_null() ? 0 : error.mark.line + 1, "", error.msg);
   }
-  config_detail::check_cell_config(config, source);
+  // Cross-field checks on stand-ins would report what is not in the file.
+  if (source.recorded() == 0) config_detail::check_cell_config(config, source);
   return config;
 }
 
-CellConfig load_cell_config(const std::string& path) {
+std::string read_cell_file(const std::string& path) {
   std::error_code error;
   if (!std::filesystem::is_regular_file(path, error)) {
     const bool exists = std::filesystem::exists(path, error);
@@ -379,9 +479,45 @@ CellConfig load_cell_config(const std::string& path) {
   if (!file.is_open()) {
     throw ConfigError(path + ": cannot read cell config: " + std::strerror(errno));
   }
-  const std::string text((std::istreambuf_iterator<char>(file)), std::istreambuf_iterator<char>());
+  std::string text((std::istreambuf_iterator<char>(file)), std::istreambuf_iterator<char>());
   if (file.bad()) throw ConfigError(path + ": cannot read cell config: read error");
-  return parse_cell_config(text, path);
+  return text;
+}
+
+}  // namespace
+
+CellConfig parse_cell_config(std::string_view yaml_text, const std::string& source_name) {
+  SourceMap source(source_name);
+  return parse_with(yaml_text, source);
+}
+
+CellConfig load_cell_config(const std::string& path) {
+  return parse_cell_config(read_cell_file(path), path);
+}
+
+CellConfigCheck check_cell_config_text(std::string_view yaml_text, const std::string& source_name) {
+  CellConfigCheck out;
+  SourceMap source(source_name);
+  source.collect_into(&out.errors);
+  try {
+    CellConfig config = parse_with(yaml_text, source);
+    if (out.errors.empty()) out.config = std::move(config);
+  } catch (const ConfigError& error) {
+    out.errors.push_back(error.what());  // the document as a whole, or the first cross-field check
+  }
+  return out;
+}
+
+CellConfigCheck check_cell_config_file(const std::string& path) {
+  std::string text;
+  try {
+    text = read_cell_file(path);
+  } catch (const ConfigError& error) {
+    CellConfigCheck out;
+    out.errors.push_back(error.what());
+    return out;
+  }
+  return check_cell_config_text(text, path);
 }
 
 std::string default_config_path() {

@@ -23,6 +23,15 @@ void SourceMap::fail_at(const std::string& path, const std::string& message) con
   fail(found == line_of_.end() ? 0 : found->second, path, message);
 }
 
+void SourceMap::report_at(const std::string& path, const std::string& message) const {
+  if (!collecting()) fail_at(path, message);
+  try {
+    fail_at(path, message);
+  } catch (const ConfigError& error) {
+    record(error.what());
+  }
+}
+
 std::string printable(std::string_view text) {
   constexpr std::size_t kMaxShown = 40;
   std::string out;

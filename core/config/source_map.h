@@ -5,6 +5,7 @@
 #include <map>
 #include <string>
 #include <string_view>
+#include <vector>
 
 namespace pelletcell::config_detail {
 
@@ -20,9 +21,19 @@ class SourceMap {
   // As fail(), at the line where `path` was read.
   [[noreturn]] void fail_at(const std::string& path, const std::string& message) const;
 
+  // Collecting (check_cell_config_text): readers that can go on after an error record it here and
+  // continue; fail() still throws, for the caller to record and skip what it was reading.
+  void collect_into(std::vector<std::string>* errors) { errors_ = errors; }
+  bool collecting() const { return errors_ != nullptr; }
+  void record(const std::string& message) const { errors_->push_back(message); }
+  std::size_t recorded() const { return errors_ == nullptr ? 0 : errors_->size(); }
+  // As fail_at(), but when collecting the error is recorded and the reader goes on.
+  void report_at(const std::string& path, const std::string& message) const;
+
  private:
   std::string file_;
   std::map<std::string, int> line_of_;
+  std::vector<std::string>* errors_ = nullptr;
 };
 
 // Text as a message may quote it: at most 40 characters, control and non-ASCII bytes as \xNN.

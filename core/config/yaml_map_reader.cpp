@@ -1,9 +1,12 @@
 #include "core/config/yaml_map_reader.h"
 
 #include <algorithm>
+#include <cctype>
 #include <charconv>
 #include <cmath>
 #include <utility>
+
+#include "core/common/error.h"
 
 namespace pelletcell::config_detail {
 namespace {
@@ -83,6 +86,20 @@ std::optional<long long> parse_integer(std::string_view text) {
   return value;
 }
 
+std::optional<long long> parse_integer_or_hex(std::string_view text) {
+  if (text.size() < 2 || text[0] != '0' || (text[1] != 'x' && text[1] != 'X')) return parse_integer(text);
+  const std::string_view digits = text.substr(2);
+  constexpr std::size_t kMaxDigits = 15;  // stays inside long long
+  if (digits.empty() || digits.size() > kMaxDigits) return std::nullopt;
+  // from_chars would take a sign after the prefix ("0x-5").
+  if (!std::all_of(digits.begin(), digits.end(), [](char c) { return std::isxdigit(static_cast<unsigned char>(c)); }))
+    return std::nullopt;
+  long long value = 0;
+  const auto [end, error] = std::from_chars(digits.data(), digits.data() + digits.size(), value, 16);
+  if (error != std::errc() || end != digits.data() + digits.size()) return std::nullopt;
+  return value;
+}
+
 std::size_t edit_distance(std::string_view a, std::string_view b) {
   std::vector<std::size_t> row(b.size() + 1);
   for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
@@ -119,16 +136,23 @@ MapReader::MapReader(const YAML::Node& node, std::string path, int line,
       source_->fail(key_line, path_, "keys must be plain names, got " + describe_node(it->first));
     }
     const std::string key = printable(it->first.Scalar());
-    if (std::find(allowed.begin(), allowed.end(), key) == allowed.end()) {
-      const auto suggestion = closest(key, allowed);
-      source_->fail(key_line, child_path(key),
-                    suggestion ? "unknown key (did you mean '" + *suggestion + "'?)"
-                               : "unknown key (expected one of: " + join(allowed) + ")");
-    }
-    if (entries_.count(key) != 0) {
-      source_->fail(
-          key_line, child_path(key),
-          "duplicate key (first given on line " + std::to_string(entries_[key].line) + ")");
+    // When collecting, an unknown or repeated key is recorded and skipped (the first one counts).
+    try {
+      if (std::find(allowed.begin(), allowed.end(), key) == allowed.end()) {
+        const auto suggestion = closest(key, allowed);
+        source_->fail(key_line, child_path(key),
+                      suggestion ? "unknown key (did you mean '" + *suggestion + "'?)"
+                                 : "unknown key (expected one of: " + join(allowed) + ")");
+      }
+      if (entries_.count(key) != 0) {
+        source_->fail(
+            key_line, child_path(key),
+            "duplicate key (first given on line " + std::to_string(entries_[key].line) + ")");
+      }
+    } catch (const ConfigError& error) {
+      if (!source_->collecting()) throw;
+      source_->record(error.what());
+      continue;
     }
     entries_[key] = Entry{it->second, key_line};
     source_->remember(child_path(key), key_line);
@@ -158,32 +182,73 @@ const std::string& MapReader::plain_scalar(const std::string& key, const char* e
   return found.value.Scalar();
 }
 
+// When collecting, a getter records its error and returns a stand-in so the reader goes on to the
+// next key; the stand-in is never used for anything but reading on (cross-field checks run only on
+// a file without errors).
+template <class T, class Read>
+T MapReader::recover(Read read, T stand_in) {
+  if (!source_->collecting()) return read();
+  try {
+    return read();
+  } catch (const ConfigError& error) {
+    source_->record(error.what());
+    return stand_in;
+  }
+}
+
 double MapReader::number(const std::string& key, Range range) {
-  const std::string& text = plain_scalar(key, "a number");
-  const auto value = parse_decimal(text);
-  if (!value) fail(key, "expected a number, got '" + printable(text) + "'");
-  if (!range.contains(*value)) fail(key, text + " is out of range " + range.to_string());
-  return *value;
+  const double stand_in = range.contains(range.lo) ? range.lo : range.contains(range.hi) ? range.hi : 0.5 * (range.lo + range.hi);
+  return recover(
+      [&] {
+        const std::string& text = plain_scalar(key, "a number");
+        const auto value = parse_decimal(text);
+        if (!value) fail(key, "expected a number, got '" + printable(text) + "'");
+        if (!range.contains(*value)) fail(key, text + " is out of range " + range.to_string());
+        return *value;
+      },
+      stand_in);
 }
 
 int MapReader::integer(const std::string& key, long long lo, long long hi) {
-  const std::string& text = plain_scalar(key, "an integer");
-  const auto value = parse_integer(text);
-  if (!value) fail(key, "expected an integer, got '" + printable(text) + "'");
-  if (*value < lo || *value > hi) {
-    fail(key, text + " is out of range [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
-  }
-  return static_cast<int>(*value);
+  return recover(
+      [&] {
+        const std::string& text = plain_scalar(key, "an integer");
+        const auto value = parse_integer(text);
+        if (!value) fail(key, "expected an integer, got '" + printable(text) + "'");
+        if (*value < lo || *value > hi) {
+          fail(key, text + " is out of range [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+        }
+        return static_cast<int>(*value);
+      },
+      static_cast<int>(lo));
+}
+
+long long MapReader::integer_or_hex(const std::string& key, long long lo, long long hi) {
+  return recover(
+      [&] {
+        const std::string& text = plain_scalar(key, "an integer");
+        const auto value = parse_integer_or_hex(text);
+        if (!value) fail(key, "expected an integer (decimal or 0x hex), got '" + printable(text) + "'");
+        if (*value < lo || *value > hi) {
+          fail(key, text + " is out of range [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+        }
+        return *value;
+      },
+      lo);
 }
 
 bool MapReader::boolean(const std::string& key) {
-  const std::string& text = plain_scalar(key, "true or false");
-  if (text == "true") return true;
-  if (text == "false") return false;
-  fail(key, "expected true or false, got '" + printable(text) + "'");
+  return recover(
+      [&] {
+        const std::string& text = plain_scalar(key, "true or false");
+        if (text == "true") return true;
+        if (text != "false") fail(key, "expected true or false, got '" + printable(text) + "'");
+        return false;
+      },
+      false);
 }
 
-std::string MapReader::text(const std::string& key) {
+std::string MapReader::text_strict(const std::string& key) {
   const Entry& found = entry(key);
   if (!found.value.IsScalar() || (found.value.Tag() != "?" && found.value.Tag() != "!")) {
     fail(key, "expected a string, got " + describe_node(found.value));
@@ -192,14 +257,24 @@ std::string MapReader::text(const std::string& key) {
   return found.value.Scalar();
 }
 
-std::string MapReader::text_or_empty(const std::string& key) {
-  const Entry& found = entry(key);
-  if (!found.value.IsScalar() || (found.value.Tag() != "?" && found.value.Tag() != "!")) {
-    fail(key, "expected a string (\"\" for none), got " + describe_node(found.value));
-  }
-  return found.value.Scalar();
+std::string MapReader::text(const std::string& key) {
+  return recover([&] { return text_strict(key); }, std::string("?"));
 }
 
+std::string MapReader::text_or_empty(const std::string& key) {
+  return recover(
+      [&] {
+        const Entry& found = entry(key);
+        if (!found.value.IsScalar() || (found.value.Tag() != "?" && found.value.Tag() != "!")) {
+          fail(key, "expected a string (\"\" for none), got " + describe_node(found.value));
+        }
+        return found.value.Scalar();
+      },
+      std::string());
+}
+
+// Not recovered: a list the reader cannot read leaves nothing to go on with (its caller checks
+// the items), so the error ends the section.
 std::vector<std::string> MapReader::text_list(const std::string& key, std::size_t max_items) {
   const Entry& found = entry(key);
   if (!found.value.IsSequence()) fail(key, "expected a list, got " + describe_node(found.value));
@@ -218,11 +293,15 @@ std::vector<std::string> MapReader::text_list(const std::string& key, std::size_
 }
 
 std::string MapReader::choice(const std::string& key, const std::vector<std::string>& options) {
-  std::string value = text(key);
-  if (std::find(options.begin(), options.end(), value) == options.end()) {
-    fail(key, "'" + printable(value) + "' is not one of: " + join(options));
-  }
-  return value;
+  return recover(
+      [&] {
+        std::string value = text_strict(key);
+        if (std::find(options.begin(), options.end(), value) == options.end()) {
+          fail(key, "'" + printable(value) + "' is not one of: " + join(options));
+        }
+        return value;
+      },
+      options.front());
 }
 
 MapReader MapReader::map(const std::string& key, std::vector<std::string> allowed) {

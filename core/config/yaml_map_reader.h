@@ -34,6 +34,8 @@ inline Range positive_up_to(double hi) {
 // Pure scalar parsers, exposed for tests: a whole plain scalar in decimal, nothing else.
 std::optional<double> parse_decimal(std::string_view text);
 std::optional<long long> parse_integer(std::string_view text);
+// A decimal integer as parse_integer, or 0x / 0X and 1 to 15 hex digits (register addresses, bits).
+std::optional<long long> parse_integer_or_hex(std::string_view text);
 
 // Edit distance, for "did you mean" suggestions.
 std::size_t edit_distance(std::string_view a, std::string_view b);
@@ -45,6 +47,7 @@ class MapReader {
 
   double number(const std::string& key, Range range);
   int integer(const std::string& key, long long lo, long long hi);
+  long long integer_or_hex(const std::string& key, long long lo, long long hi);  // 4096 or 0x1000
   bool boolean(const std::string& key);
   std::string text(const std::string& key);
   std::string text_or_empty(const std::string& key);  // "" allowed (an explicit empty string)
@@ -64,6 +67,9 @@ class MapReader {
   };
   const Entry& entry(const std::string& key);  // missing key -> error
   const std::string& plain_scalar(const std::string& key, const char* expected);
+  std::string text_strict(const std::string& key);
+  template <class T, class Read>
+  T recover(Read read, T stand_in);
   [[noreturn]] void fail(const std::string& key, const std::string& message) const;
 
   std::string path_;

@@ -1,4 +1,5 @@
 pelletcell_test(NAME test_config LABEL unit
   SOURCES test_sim_cell.cpp test_errors.cpp test_cross_field.cpp test_robustness.cpp
   test_field_coverage.cpp test_telegram_names.cpp test_camera.cpp test_scan_passes.cpp
+  test_llt_keys.cpp test_check_all.cpp
   LIBS core_config)

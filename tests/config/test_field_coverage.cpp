@@ -24,6 +24,25 @@ struct Tubes {
   double inner_diameter;
   int capacity;
 };
+struct LltContainer {
+  std::vector<std::string> fields;
+  bool little_endian;
+  int profiles_per_container;
+};
+struct LltRegisters {
+  std::uint64_t exposure, idle, trigger, laser_power, rearrangement, heartbeat_timeout;
+};
+struct Llt {
+  std::string expected_vendor, transfer_mode;
+  int reflection;
+  std::string transmission_feature, transmission_value;
+  std::int64_t trigger_value, laser_power_value, rearrangement_value;
+  LltContainerSpec container;
+  int packet_size, heartbeat_timeout_ms;
+  double stream_timeout_ms;
+  int aravis_buffers, pool_buffers;
+  LltRegistersSpec registers;
+};
 struct Scanner {
   std::string model;
   int points;
@@ -35,6 +54,7 @@ struct Scanner {
   std::string driver, address;
   std::uint16_t port;
   double time_offset;
+  LltSpec llt;
 };
 struct Telegram {
   std::string rob_root, sen_root, actual_pose, setpoint_pose, actual_axes, setpoint_axes, external_axes,
@@ -120,6 +140,9 @@ TEST_CASE("the loader covers every field of CellConfig", "[config]") {
   PELLETCELL_EXPECT_FIELDS(BinSpec, mirror::Bin);
   PELLETCELL_EXPECT_FIELDS(TubeRackSpec, mirror::Tubes);
   PELLETCELL_EXPECT_FIELDS(ScannerSpec, mirror::Scanner);
+  PELLETCELL_EXPECT_FIELDS(LltSpec, mirror::Llt);
+  PELLETCELL_EXPECT_FIELDS(LltContainerSpec, mirror::LltContainer);
+  PELLETCELL_EXPECT_FIELDS(LltRegistersSpec, mirror::LltRegisters);
   PELLETCELL_EXPECT_FIELDS(KukaFrame, mirror::Frame);
   PELLETCELL_EXPECT_FIELDS(WorkspaceBox, mirror::Workspace);
   PELLETCELL_EXPECT_FIELDS(RsiTelegramSpec, mirror::Telegram);
