@@ -55,7 +55,9 @@ struct LltSettings {
 };
 
 // The LLT part of a cell description: points, exposure, idle from profile_rate_hz (ConfigError
-// when exposure does not fit in one period). Transfer mode partial_xz, as on the sim stream.
+// when exposure does not fit in one period) and everything of scanner.llt (transfer mode, container
+// layout, raw values, registers, buffers, timeouts); then check_llt_settings. ConfigError names
+// the key for a value the loader would not have let through.
 LltSettings llt_settings_from(const ScannerSpec& scanner);
 LltSettings llt_settings_from(const ProfileSourceSettings& settings);
 

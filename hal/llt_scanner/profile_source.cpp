@@ -30,6 +30,7 @@ ProfileSourceSettings settings_from(const ScannerSpec& scanner) {
   settings.points_per_profile = scanner.points_per_profile;
   settings.profile_rate_hz = scanner.profile_rate_hz;
   settings.exposure_us = scanner.exposure_us;
+  settings.llt = scanner.llt;
   return settings;
 }
 

@@ -57,6 +57,7 @@ struct ProfileSourceSettings {
   int points_per_profile = 1280;
   double profile_rate_hz = 500;
   double exposure_us = 500;
+  LltSpec llt;  // scanner.llt: transfer mode, registers, buffers (llt_settings_from)
 };
 
 // driver/address/port (and the llt sensor settings) from the cell description; the rest default.

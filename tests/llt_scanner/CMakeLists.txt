@@ -16,7 +16,12 @@ if(PELLETCELL_WITH_ARAVIS)
   # The llt driver against Aravis's fake GigE Vision camera on 127.0.0.1 (GVCP port 3956: one at
   # a time on the machine, see tests/support/fake_gige_camera.h).
   pelletcell_test(NAME test_llt_aravis LABEL integration TIMEOUT 300
-    SOURCES test_llt_aravis.cpp
+    SOURCES test_llt_aravis.cpp test_llt_config_path.cpp
     LIBS hal_llt_scanner PkgConfig::ARAVIS)
   set_tests_properties(test_llt_aravis PROPERTIES RESOURCE_LOCK fake_gige)
+  if(TARGET daemon_devices)
+    # test_llt_config_path: the daemon's device factory too.
+    target_link_libraries(test_llt_aravis PRIVATE daemon_devices)
+    target_compile_definitions(test_llt_aravis PRIVATE PELLETCELL_TEST_DEVICES)
+  endif()
 endif()
