@@ -1,3 +1,7 @@
 # Scanner-to-flange sphere calibration: recovered mount error vs poses, noise and robot error.
 add_executable(sphere_calibration_bench sphere_calibration_bench.cpp)
 target_link_libraries(sphere_calibration_bench PRIVATE sim_calibration core_calibration pelletcell_warnings)
+# Camera intrinsics and T_base_camera from rendered checkerboards vs views, image noise, board pose error.
+add_executable(camera_calibration_bench camera_calibration_bench.cpp)
+target_link_libraries(camera_calibration_bench PRIVATE sim_calibration_camera core_calibration_camera
+  pelletcell_warnings)

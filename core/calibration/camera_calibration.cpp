@@ -132,6 +132,7 @@ CameraCalibrationResult calibrate_camera_checkerboard(const std::vector<CameraVi
   q_mean.coeffs() = q_sum.normalized();
   res.T_base_camera.linear() = q_mean.toRotationMatrix();
   res.T_base_camera.translation() = t_sum / static_cast<double>(poses.size());
+  res.view_T_base_camera = poses;
   for (const auto& T : poses) {
     res.pose_spread_mm = std::max(res.pose_spread_mm, translation_distance_mm(T, res.T_base_camera));
     res.pose_spread_deg = std::max(res.pose_spread_deg, rotation_distance_deg(T, res.T_base_camera));

@@ -46,6 +46,7 @@ struct CameraCalibrationResult {
   Eigen::Isometry3d T_base_camera = Eigen::Isometry3d::Identity();
   KukaFrame camera_pose;                       // T_base_camera in KUKA x y z a b c
   double pose_spread_mm = 0, pose_spread_deg = 0;  // largest per-view deviation from the mean
+  std::vector<Eigen::Isometry3d> view_T_base_camera;  // what each view alone gives
   int views = 0;
 };
 

@@ -11,5 +11,12 @@ if(TARGET pelletctl)
 endif()
 # Camera intrinsics and pose from rendered checkerboards (OpenCV inside core_calibration_camera).
 pelletcell_test(NAME test_camera_calibration LABEL unit
-  SOURCES test_camera_calibration.cpp
+  SOURCES test_camera_calibration.cpp test_camera_session_json.cpp
   LIBS core_calibration_camera sim_calibration_camera)
+# Runs the built pelletctl: the calibrate-camera command-line contract on simulated sessions.
+pelletcell_test(NAME test_calibrate_camera_cli LABEL integration
+  SOURCES test_calibrate_camera_cli.cpp
+  LIBS core_calibration_camera core_geometry yaml-cpp nlohmann_json::nlohmann_json)
+if(TARGET pelletctl)
+  add_dependencies(test_calibrate_camera_cli pelletctl)
+endif()

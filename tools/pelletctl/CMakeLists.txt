@@ -8,7 +8,7 @@ pelletcell_module(pelletctl)
 target_link_libraries(pelletctl PRIVATE pelletctl_args spdlog::spdlog core_common)
 # Link every module that exists; a command uses what it needs.
 foreach(lib core_geometry core_config core_cloud core_scan core_detection core_picking
-            core_motion core_calibration core_cell sim_world sim_scanner sim_sweep sim_scan sim_robot sim_cell sim_calibration
+            core_motion core_calibration core_calibration_camera core_cell sim_world sim_scanner sim_sweep sim_scan sim_robot sim_cell sim_calibration sim_calibration_camera
             sim_modbus sim_scanner_stream sim_cell_server
             hal_kuka_rsi hal_gripper_io hal_llt_scanner hal_camera
             daemon_state daemon_devices daemon_operator daemon_artifacts)

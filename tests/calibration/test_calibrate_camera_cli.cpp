@@ -1,0 +1,178 @@
+// `pelletctl calibrate-camera` by running the built binary: a session simulated by the camera
+// renderer (config/sim-cell.yaml's camera: fx = fy = 1400, cx 640, cy 512, T_base_camera
+// (500, 0, 900, 0, 0, 180)) in, the renderer's intrinsics and pose out within the bounds of
+// docs/calibration.md, camera.yaml and the report saying the same; bad input refused with the
+// exit codes of calibrate-scanner (3 bad / missing file, 1 refused and nothing written, 2 usage).
+#include <catch2/catch.hpp>
+
+#include <yaml-cpp/yaml.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <sys/wait.h>
+
+#include "core/calibration/camera_session_json.h"
+#include "core/geometry/kuka.h"
+
+using namespace pelletcell;
+namespace fs = std::filesystem;
+
+namespace {
+
+const std::string kPelletctl = std::string(PELLETCELL_BINARY_DIR) + "/tools/pelletctl/pelletctl";
+const std::string kConfig = std::string(PELLETCELL_SOURCE_DIR) + "/config/sim-cell.yaml";
+
+struct RunResult {
+  int exit_code = -1;
+  std::string out;
+};
+
+RunResult run(const std::string& args) {
+  const std::string cmd = kPelletctl + " calibrate-camera " + args + " 2>/dev/null";
+  RunResult r;
+  FILE* pipe = popen(cmd.c_str(), "r");
+  REQUIRE(pipe != nullptr);
+  char buf[4096];
+  std::size_t n;
+  while ((n = fread(buf, 1, sizeof buf, pipe)) > 0) r.out.append(buf, n);
+  const int status = pclose(pipe);
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return r;
+}
+
+fs::path temp_dir(const std::string& name) {
+  const auto dir = fs::path(PELLETCELL_BINARY_DIR) / "tests" / "calibration" / "camera_cli_tmp" / name;
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  return dir;
+}
+
+std::string read(const fs::path& p) {
+  std::ifstream in(p);
+  return std::string(std::istreambuf_iterator<char>(in), {});
+}
+
+void write(const fs::path& p, const std::string& text) { std::ofstream(p) << text; }
+
+// A grey picture with no board in it.
+void write_blank_pgm(const fs::path& p, int w, int h) {
+  std::ofstream out(p, std::ios::binary);
+  out << "P5\n" << w << " " << h << "\n255\n" << std::string(static_cast<std::size_t>(w) * h, '\x46');
+}
+
+}  // namespace
+
+TEST_CASE("calibrate-camera: simulated images to camera.yaml and the report", "[cli][camera]") {
+  const auto dir = temp_dir("images");
+  REQUIRE(run("--simulate " + dir.string() + " --config " + kConfig + " --views 10 --seed 4").exit_code == 0);
+  const auto session = dir / "session.json";
+  const CameraSession s = parse_camera_session(read(session), session.string());
+  REQUIRE(s.views.size() == 10);
+  REQUIRE(s.truth.has_value());
+  CHECK(fs::exists(dir / "view_09.pgm"));
+
+  const auto yaml_path = dir / "camera.yaml", report_path = dir / "report.json";
+  const RunResult r = run("--input " + session.string() + " -o " + yaml_path.string() + " --report " +
+                          report_path.string() + " --json");
+  REQUIRE(r.exit_code == 0);
+  const auto j = nlohmann::json::parse(r.out);
+  CHECK(j == nlohmann::json::parse(read(report_path)));
+  INFO(j.dump(1));
+  CHECK(j["views_used"].get<int>() == 10);
+  CHECK(j["views"].size() == 10);
+  CHECK(j["views_rejected"].empty());
+  CHECK(j["rms_px"].get<double>() < 0.2);
+  for (const auto& v : j["views"]) CHECK(v["rms_px"].get<double>() < 0.3);
+  // The bounds of the library test: each intrinsic within 4 sigma (or 0.5 px) of the renderer's;
+  // the pose within 4x the error the intrinsics' sigma implies (d * sigma_f / f along the axis
+  // at d ~ 550 mm, sigma_c / f rad in rotation).
+  const auto& sig = j["sigma_px"];
+  const auto& e = j["truth_error"];
+  CHECK(std::abs(e["fx_px"].get<double>()) < std::max(4 * sig["fx"].get<double>(), 0.5));
+  CHECK(std::abs(e["fy_px"].get<double>()) < std::max(4 * sig["fy"].get<double>(), 0.5));
+  CHECK(std::abs(e["cx_px"].get<double>()) < std::max(4 * sig["cx"].get<double>(), 0.5));
+  CHECK(std::abs(e["cy_px"].get<double>()) < std::max(4 * sig["cy"].get<double>(), 0.5));
+  const double sigma_f = std::max(sig["fx"].get<double>(), sig["fy"].get<double>());
+  const double sigma_c = std::max(sig["cx"].get<double>(), sig["cy"].get<double>());
+  CHECK(e["mm"].get<double>() < 4 * 550 * sigma_f / 1400 + 0.05);
+  CHECK(e["deg"].get<double>() < rad_to_deg(4 * sigma_c / 1400));
+  // The sigma are not vacuous: a focal length sigma above 5 px would make the bounds meaningless.
+  CHECK(sigma_f < 5);
+
+  // camera.yaml carries the cell file's keys with the report's values.
+  const YAML::Node y = YAML::LoadFile(yaml_path.string())["camera"];
+  CHECK(std::abs(y["fx_px"].as<double>() - j["fx_px"].get<double>()) < 1e-3);
+  CHECK(std::abs(y["cy_px"].as<double>() - j["cy_px"].get<double>()) < 1e-3);
+  const YAML::Node t = y["T_base_camera"];
+  const KukaFrame written{t["x"].as<double>(), t["y"].as<double>(), t["z"].as<double>(),
+                          t["a"].as<double>(), t["b"].as<double>(), t["c"].as<double>()};
+  const Eigen::Isometry3d truth = to_isometry(s.truth->T_base_camera);
+  CHECK(translation_distance_mm(to_isometry(written), truth) < e["mm"].get<double>() + 1e-3);
+  CHECK(rotation_distance_deg(to_isometry(written), truth) < e["deg"].get<double>() + 1e-4);
+}
+
+TEST_CASE("calibrate-camera: a view without the board is left out, too few views refused", "[cli][camera]") {
+  const auto dir = temp_dir("rejected");
+  REQUIRE(run("--simulate " + dir.string() + " --config " + kConfig +
+              " --views 6 --seed 2 --corners-noise 0.05").exit_code == 0);
+  CameraSession s = parse_camera_session(read(dir / "session.json"), "session.json");
+  REQUIRE(s.views.size() == 6);
+  REQUIRE(s.views[0].image.empty());
+  // View 5 becomes an image in which no board can be found.
+  write_blank_pgm(dir / "blank.pgm", s.width_px, s.height_px);
+  s.views[5].corners_px.clear();
+  s.views[5].image = "blank.pgm";
+  write(dir / "session.json", format_camera_session(s));
+  const RunResult r = run("--input " + (dir / "session.json").string() + " -o " + (dir / "c.yaml").string() + " --json");
+  REQUIRE(r.exit_code == 0);
+  const auto j = nlohmann::json::parse(r.out);
+  CHECK(j["views_used"].get<int>() == 5);
+  REQUIRE(j["views_rejected"].size() == 1);
+  CHECK(j["views_rejected"][0]["index"].get<int>() == 5);
+  CHECK(j["views_rejected"][0]["reason"].get<std::string>() == "board not found");
+  // Corners with 0.05 px noise: the intrinsics within 2 px of the truth.
+  CHECK(std::abs(j["truth_error"]["fx_px"].get<double>()) < 2);
+
+  // One more view without the board: 4 usable of 6, refused, nothing written.
+  s.views[4].corners_px.clear();
+  s.views[4].image = "blank.pgm";
+  write(dir / "session.json", format_camera_session(s));
+  const auto out = dir / "refused.yaml";
+  CHECK(run("--input " + (dir / "session.json").string() + " -o " + out.string()).exit_code == 1);
+  CHECK_FALSE(fs::exists(out));
+  // --min-views 4 accepts the same session.
+  CHECK(run("--input " + (dir / "session.json").string() + " -o " + out.string() + " --min-views 4").exit_code == 0);
+  CHECK(fs::exists(out));
+}
+
+TEST_CASE("calibrate-camera: bad input and usage errors", "[cli][camera]") {
+  const auto dir = temp_dir("bad");
+  const auto out = dir / "c.yaml";
+  CHECK(run("--input " + (dir / "missing.json").string() + " -o " + out.string()).exit_code == 3);
+  write(dir / "bad.json", "{\"format\": \"pelletcell-camera-calibration\", \"version\": 1}");
+  CHECK(run("--input " + (dir / "bad.json").string() + " -o " + out.string()).exit_code == 3);
+  write(dir / "broken.json", "{\"format\": ");
+  CHECK(run("--input " + (dir / "broken.json").string() + " -o " + out.string()).exit_code == 3);
+
+  REQUIRE(run("--simulate " + dir.string() + " --config " + kConfig + " --views 5 --corners-noise 0").exit_code == 0);
+  CameraSession s = parse_camera_session(read(dir / "session.json"), "session.json");
+  // An image file that does not exist, and one of the wrong size.
+  s.views[0].corners_px.clear();
+  s.views[0].image = "nowhere.pgm";
+  write(dir / "s1.json", format_camera_session(s));
+  CHECK(run("--input " + (dir / "s1.json").string() + " -o " + out.string()).exit_code == 3);
+  write_blank_pgm(dir / "small.pgm", 64, 48);
+  s.views[0].image = "small.pgm";
+  write(dir / "s2.json", format_camera_session(s));
+  CHECK(run("--input " + (dir / "s2.json").string() + " -o " + out.string()).exit_code == 3);
+  CHECK_FALSE(fs::exists(out));
+
+  CHECK(run("--input " + (dir / "session.json").string()).exit_code == 2);  // no -o
+  CHECK(run("--input " + (dir / "session.json").string() + " -o " + out.string() + " --views 3").exit_code == 2);
+  CHECK(run("--simulate " + dir.string() + " -o " + out.string()).exit_code == 2);
+  CHECK(run("--simulate " + dir.string() + " --views 0").exit_code == 2);
+  CHECK(run("--input " + (dir / "session.json").string() + " -o " + out.string() + " --min-views 2").exit_code == 2);
+}
