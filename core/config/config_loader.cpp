@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cctype>
 #include <cerrno>
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
@@ -121,7 +122,9 @@ LltRegistersSpec read_llt_registers(MapReader& llt, const SourceMap& source) {
   const auto address = [&](const char* key) {
     const long long value = section.integer_or_hex(key, 0, kMaxRegister);
     if (value % 4 != 0) {
-      source.report_at(section.child_path(key), "is not a multiple of 4 (registers are 32-bit words)");
+      char hex[24];
+      std::snprintf(hex, sizeof hex, "0x%llx", value);
+      source.report_at(section.child_path(key), std::string(hex) + " is not a multiple of 4 (registers are 32-bit words)");
     }
     return static_cast<std::uint64_t>(value);
   };
@@ -147,8 +150,11 @@ LltSpec read_llt(MapReader& scanner, const SourceMap& source) {
   const std::size_t errors_before = source.recorded();  // no second error about a stand-in
   out.transmission_feature = section.text("transmission_feature");
   if (source.recorded() == errors_before && !is_feature_name(out.transmission_feature)) {
-    source.report_at(section.child_path("transmission_feature"),
-                     "'" + config_detail::printable(out.transmission_feature) + "' is not a GenICam feature name");
+    // Appended in steps: GCC 12 warns falsely (-Wrestrict) on "'" + string.
+    std::string message = config_detail::printable(out.transmission_feature);
+    message.insert(0, 1, '\'');
+    message += "' is not a GenICam feature name";
+    source.report_at(section.child_path("transmission_feature"), message);
   }
   out.transmission_value = section.text_or_empty("transmission_value");
   out.trigger_value = section.integer_or_hex("trigger_value", -1, kMaxRegister);

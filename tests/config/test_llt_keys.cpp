@@ -87,7 +87,7 @@ TEST_CASE("scanner.llt values written as hex or decimal", "[config][llt]") {
 
 TEST_CASE("scanner.llt refusals name the key", "[config][llt]") {
   CHECK_THAT(llt_error("exposure: 0xf0f0081c", "exposure: 0xf0f0081d"),
-             Contains("scanner.llt.registers.exposure: is not a multiple of 4 (registers are 32-bit words)"));
+             Contains("scanner.llt.registers.exposure: 0xf0f0081d is not a multiple of 4 (registers are 32-bit words)"));
   CHECK_THAT(llt_error("exposure: 0xf0f0081c", "exposure: 0x1f0f0081c"),
              Contains("scanner.llt.registers.exposure: 0x1f0f0081c is out of range [0, 4294967295]"));
   CHECK_THAT(llt_error("exposure: 0xf0f0081c", "exposure: 0xf0g0"),
