@@ -5,3 +5,6 @@ target_link_libraries(sphere_calibration_bench PRIVATE sim_calibration core_cali
 add_executable(camera_calibration_bench camera_calibration_bench.cpp)
 target_link_libraries(camera_calibration_bench PRIVATE sim_calibration_camera core_calibration_camera
   pelletcell_warnings)
+# TCP by the pivot method vs poses, tilt, touch and robot pose error.
+add_executable(tcp_calibration_bench tcp_calibration_bench.cpp)
+target_link_libraries(tcp_calibration_bench PRIVATE sim_calibration core_calibration pelletcell_warnings)

@@ -1,6 +1,6 @@
 pelletcell_test(NAME test_calibration LABEL unit
   SOURCES test_sphere_solver.cpp test_sphere_sim.cpp test_sphere_sim_calibration.cpp
-    test_sphere_session_json.cpp
+    test_sphere_session_json.cpp test_tcp_pivot.cpp
   LIBS core_calibration sim_calibration)
 # Runs the built pelletctl: the calibrate-scanner command-line contract.
 pelletcell_test(NAME test_calibrate_cli LABEL integration
@@ -19,4 +19,11 @@ pelletcell_test(NAME test_calibrate_camera_cli LABEL integration
   LIBS core_calibration_camera core_geometry yaml-cpp nlohmann_json::nlohmann_json)
 if(TARGET pelletctl)
   add_dependencies(test_calibrate_camera_cli pelletctl)
+endif()
+# Runs the built pelletctl: the calibrate-tcp command-line contract on simulated pivot sessions.
+pelletcell_test(NAME test_calibrate_tcp_cli LABEL integration
+  SOURCES test_calibrate_tcp_cli.cpp
+  LIBS core_calibration core_geometry yaml-cpp nlohmann_json::nlohmann_json)
+if(TARGET pelletctl)
+  add_dependencies(test_calibrate_tcp_cli pelletctl)
 endif()
