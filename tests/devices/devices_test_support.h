@@ -35,7 +35,10 @@ inline RsiMotionSettings motion_settings(const RobotSpec& robot, rsi::RsiCycleHa
   s.driver = rsi::settings_from(robot);
   s.driver.port = 0;
   s.driver.realtime = true;  // SCHED_FIFO where permitted: the machine is shared with builds
-  s.driver.link_lost_cycles = 10;
+  // link_lost_cycles stays the cell's (50 cycles, 200 ms). It was 10 (40 ms) here, shorter than
+  // the ~100 ms for which this VM stops a vCPU under load (docs/BENCHMARKS.md, RSI link): a stop
+  // of the simulated robot's vCPU mid-move was a link loss and the move failed ("RSI link lost:
+  // no telegram for 10 cycles (40 ms)", stop_motion case, 2026-12-13 11:10, load ~20).
   s.cycle_probe = probe;
   return s;
 }
@@ -73,8 +76,10 @@ struct RobotRig {
     sim_robot->stop();
   }
   // A new RSI session as the KRL loop makes one: silent for pause_ms, then the way back to
-  // robot.rsi_start, then RSI_ON there, IPOC (a millisecond clock) further on.
-  void restart_session(int pause_ms = 150) {
+  // robot.rsi_start, then RSI_ON there, IPOC (a millisecond clock) further on. The silence must
+  // outlast link_lost_cycles (200 ms): the driver tells a new session by the IPOC jump only once
+  // the link is lost, so the pause alone is longer than that, whatever the way back takes.
+  void restart_session(int pause_ms = 300) {
     const std::uint64_t last_ipoc = motion.status().driver.last_ipoc;
     sim_robot->stop();
     std::this_thread::sleep_for(std::chrono::milliseconds(pause_ms));

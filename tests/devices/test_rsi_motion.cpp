@@ -137,7 +137,9 @@ TEST_CASE("RSI silence during a move is a DeviceError naming the lost link; afte
   const Eigen::Isometry3d start = rig.robot_pose();
   auto move = std::async(std::launch::async, [&] { rig.motion.move_linear(flange(650, 0, 500), 50); });
   REQUIRE(wait_until([&] { return translation_distance_mm(rig.robot_pose(), start) > 10; }, 5.0));
-  rig.sim_robot->inject(sim::SimFault::silence, 50);  // 200 ms: the link is lost, the session survives
+  // 260 ms: past link_lost_cycles (200 ms), so the link is lost; inside the robot's Timeout (100
+  // cycles) even with a ~100 ms vCPU stop on top, so the session survives.
+  rig.sim_robot->inject(sim::SimFault::silence, 65);
   try {
     move.get();
     FAIL("the move returned although the robot went silent");

@@ -25,8 +25,9 @@ Eigen::Isometry3d cup_of(const Eigen::Isometry3d& T_base_flange, const rsi::RsiR
 
 // What pelletcell-sim's supervisor does: a session that ended is followed by the next one
 // pause_ms later (the KRL loop: the way back, then RSI_ON); the stop reason of each is kept.
+// The pause outlasts link_lost_cycles (200 ms) on its own, as RobotRig::restart_session's does.
 struct Supervisor {
-  Supervisor(sim::SimRobot& robot, int pause_ms = 200) : robot_(robot) {
+  Supervisor(sim::SimRobot& robot, int pause_ms = 300) : robot_(robot) {
     thread_ = std::thread([this, pause_ms] {
       std::uint64_t ipoc = 50'000'000;
       while (!quit_.load()) {
