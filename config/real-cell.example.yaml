@@ -93,6 +93,10 @@ robot:
   rsi_timeout_cycles: 100
   corrections: absolute
   rsi_standby_reply: false      # docs/rsi.md "Standby reply"
+  rsi_cpu: -1                   # SITE: an isolated CPU for the RSI thread; -1 = not pinned (docs/rsi.md "Pinning")
+  rsi_standby_cpu: -1           # another CPU than rsi_cpu; -1 = not pinned
+  rsi_spin_us: 0                # busy-poll around the due telegram; 0 = off
+  rsi_standby_after_us: 2000
   max_speed_mm_s: 250           # SITE: within the cell's safety configuration
   max_accel_mm_s2: 1000
   max_jerk_mm_s3: 10000

@@ -77,6 +77,10 @@ robot:
   rsi_timeout_cycles: 100
   corrections: absolute         # absolute or relative
   rsi_standby_reply: false      # see docs/rsi.md "Standby reply" and the figures in docs/BENCHMARKS.md
+  rsi_cpu: -1                   # CPU of the RSI thread; -1 = not pinned (docs/rsi.md "Pinning")
+  rsi_standby_cpu: -1           # CPU of the standby thread, another than rsi_cpu; -1 = not pinned
+  rsi_spin_us: 0                # busy-poll this long before/after the due telegram; 0 = off
+  rsi_standby_after_us: 2000    # the standby answers a telegram still unread this long after receipt
   max_speed_mm_s: 250
   max_accel_mm_s2: 1000
   max_jerk_mm_s3: 10000

@@ -125,6 +125,12 @@ struct RobotSpec {
   int rsi_timeout_cycles = 100;        // controller-side Timeout of the ETHERNET object
   bool absolute_corrections = true;    // #ABSOLUTE (true) or #RELATIVE
   bool rsi_standby_reply = false;      // a standby thread answers for a stopped RSI thread (docs/rsi.md)
+  // The driver's threads (docs/rsi.md "Pinning"): CPUs -1 = not pinned; the standby's must differ
+  // from the RSI thread's when both are pinned, or one stopped CPU stops both.
+  int rsi_cpu = -1;
+  int rsi_standby_cpu = -1;
+  int rsi_spin_us = 0;                 // busy-poll this long around the due telegram; 0: off
+  int rsi_standby_after_us = 2000;     // the standby answers a telegram left unread this long
   double max_speed_mm_s = 250;
   double max_accel_mm_s2 = 1000;
   double max_jerk_mm_s3 = 10000;

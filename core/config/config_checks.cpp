@@ -135,6 +135,26 @@ bool is_identifier(const std::string& text) {
   });
 }
 
+// After the cycle check: the bounds below are fractions of a valid cycle.
+void check_rsi_threads(const RobotSpec& robot, const SourceMap& source) {
+  const int cycle_us = robot.cycle_ms * 1000;
+  if (robot.rsi_spin_us * 2 >= cycle_us) {
+    source.fail_at("robot.rsi_spin_us", std::to_string(robot.rsi_spin_us) + " must be below half the cycle (" +
+                                            std::to_string(cycle_us / 2) +
+                                            " us): the RSI thread spins up to twice this per cycle");
+  }
+  if (robot.rsi_standby_after_us >= cycle_us) {
+    source.fail_at("robot.rsi_standby_after_us",
+                   std::to_string(robot.rsi_standby_after_us) + " must be below the cycle (" +
+                       std::to_string(cycle_us) + " us): a standby reply after it is late anyway");
+  }
+  if (robot.rsi_standby_reply && robot.rsi_cpu >= 0 && robot.rsi_standby_cpu == robot.rsi_cpu) {
+    source.fail_at("robot.rsi_standby_cpu",
+                   std::to_string(robot.rsi_standby_cpu) + " is robot.rsi_cpu too: with the standby reply on "
+                   "the two threads need different CPUs, or a stop of that CPU stops both");
+  }
+}
+
 void check_robot_link(const RobotSpec& robot, const SourceMap& source) {
   if (!is_ipv4_address(robot.rsi_listen_address)) {
     source.fail_at("robot.rsi_listen_address", "'" + printable(robot.rsi_listen_address) +
@@ -155,6 +175,7 @@ void check_robot_link(const RobotSpec& robot, const SourceMap& source) {
                                                  std::to_string(robot.rsi_timeout_cycles) +
                                                  "), or the controller gives up before we notice");
   }
+  check_rsi_threads(robot, source);
 }
 
 // The names go into the XML as element names and are matched exactly by the parser: each must

@@ -252,7 +252,7 @@ RobotSpec read_robot(MapReader& root) {
        "rsi_timeout_cycles", "corrections", "max_speed_mm_s", "max_accel_mm_s2", "max_jerk_mm_s3",
        "max_angular_speed_deg_s", "max_angular_accel_deg_s2", "max_angular_jerk_deg_s3", "max_step",
        "max_correction", "max_correction_angle", "workspace", "home", "rsi_start", "telegram",
-       "rsi_standby_reply"});
+       "rsi_standby_reply", "rsi_cpu", "rsi_standby_cpu", "rsi_spin_us", "rsi_standby_after_us"});
   RobotSpec out;
   out.rsi_listen_address = section.text("rsi_listen_address");
   out.rsi_port = read_port(section, "rsi_port");
@@ -262,6 +262,11 @@ RobotSpec read_robot(MapReader& root) {
   out.rsi_timeout_cycles = section.integer("rsi_timeout_cycles", 1, 100000);
   out.absolute_corrections = section.choice("corrections", {"absolute", "relative"}) == "absolute";
   out.rsi_standby_reply = section.boolean("rsi_standby_reply");
+  // A cpu_set_t holds CPUs 0..1023. The bounds that depend on the cycle are in config_checks.cpp.
+  out.rsi_cpu = section.integer("rsi_cpu", -1, 1023);
+  out.rsi_standby_cpu = section.integer("rsi_standby_cpu", -1, 1023);
+  out.rsi_spin_us = section.integer("rsi_spin_us", 0, 1000000);
+  out.rsi_standby_after_us = section.integer("rsi_standby_after_us", 1, 1000000);
   out.max_speed_mm_s = section.number("max_speed_mm_s", positive_up_to(10000));
   out.max_accel_mm_s2 = section.number("max_accel_mm_s2", positive_up_to(100000));
   out.max_jerk_mm_s3 = section.number("max_jerk_mm_s3", positive_up_to(10000000));

@@ -48,6 +48,10 @@ RsiDriverSettings settings_from(const RobotSpec& robot) {
   s.hold_while_late = robot.absolute_corrections;
   s.standby_reply = robot.rsi_standby_reply;
   s.names = telegram_names_from(robot.telegram);
+  s.cpu = robot.rsi_cpu;
+  s.standby_cpu = robot.rsi_standby_cpu;
+  s.spin_us = robot.rsi_spin_us;
+  s.standby_after_us = robot.rsi_standby_after_us;
   return s;
 }
 

@@ -39,6 +39,19 @@ inline std::string replaced(std::string text, const std::string& from, const std
   return text.replace(at, from.size(), to);
 }
 
+// text with the value of `key` on its line ("\n  key: value  # ...") set to `value`, whatever it
+// was: for keys that appear once at that indent (robot.rsi_cpu ...), so that the shipped value
+// may change without breaking the edit.
+inline std::string with_value(std::string text, const std::string& key, const std::string& value) {
+  const std::string needle = "\n  " + key + ": ";
+  const auto at = text.find(needle);
+  REQUIRE(at != std::string::npos);
+  REQUIRE(text.find(needle, at + 1) == std::string::npos);
+  const auto begin = at + needle.size();
+  const auto end = text.find_first_of(" #\n", begin);
+  return text.replace(begin, end - begin, value);
+}
+
 // The ConfigError message of parsing text; fails the test if it parses.
 inline std::string config_error(const std::string& text, const std::string& name = "cell.yaml") {
   try {

@@ -67,6 +67,7 @@ struct Robot {
   std::string sentype;
   int cycle, link_lost, timeout;
   bool absolute, standby;
+  int cpu, standby_cpu, spin, standby_after;
   double speed, accel, jerk, angular_speed, angular_accel, angular_jerk, step, correction,
       correction_angle;
   WorkspaceBox workspace;
