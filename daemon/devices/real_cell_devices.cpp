@@ -36,9 +36,8 @@ void RealCellDevices::configure(const CellConfig& config, const DevicesOptions& 
 
   RsiMotionSettings rsi;
   rsi.robot = config.robot;
-  rsi.driver = rsi::settings_from(config.robot);
+  rsi.driver = rsi::settings_from(config.robot);  // the threads' CPUs, spin and standby too
   rsi.driver.realtime = options.realtime;
-  rsi.driver.cpu = options.rsi_cpu;
   rsi.goal_tolerance_mm = options.goal_tolerance_mm;
   rsi.goal_tolerance_deg = options.goal_tolerance_deg;
   rsi.robot_wait_s = options.robot_wait_s;

@@ -25,7 +25,6 @@ namespace pelletcell::devices {
 struct DevicesOptions {
   bool activate = true;   // make_cell_devices() activates too
   bool realtime = true;   // SCHED_FIFO + mlockall for the RSI thread (a warning when not permitted)
-  int rsi_cpu = -1;       // pin the RSI thread; -1: no pinning
   // Extra timing offset for the scan assembly (ms), on top of scanner.time_offset_ms (which is
   // the cell's calibration; this is for trying another value without editing the cell file).
   double scan_time_offset_ms = 0;

@@ -34,7 +34,16 @@ std::string devices_status_json(const devices::DevicesStatus& s) {
                {"moving", s.rsi.moving},
                {"session_note", s.rsi.session_note},  // what a move waits for, or why a session is refused
                {"realtime_scheduling", rsi.realtime_scheduling},
-               {"memory_locked", rsi.memory_locked}}},
+               {"memory_locked", rsi.memory_locked},
+               // robot.rsi_cpu / rsi_standby_cpu as asked and whether the affinity took
+               {"cpu", rsi.cpu},
+               {"pinned", rsi.pinned},
+               {"standby_running", rsi.standby_running},
+               {"standby_cpu", rsi.standby_cpu},
+               {"standby_pinned", rsi.standby_pinned},
+               {"standby_realtime", rsi.standby_realtime},
+               {"late_replies", rsi.counters.late_replies},
+               {"standby_replies", rsi.counters.standby_replies}}},
       {"gripper", {{"state", gripper::to_string(s.gripper.state)},
                    {"connected", s.gripper.connected},
                    {"vacuum_ok", s.gripper.vacuum_ok},

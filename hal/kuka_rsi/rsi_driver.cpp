@@ -3,6 +3,7 @@
 #include "hal/kuka_rsi/rsi_driver.h"
 
 #include <arpa/inet.h>
+#include <sched.h>
 #include <sys/socket.h>
 #include <unistd.h>
 
@@ -47,11 +48,11 @@ RsiDriverSettings settings_from(const RobotSpec& robot) {
   s.format.sentype = robot.sentype;
   s.hold_while_late = robot.absolute_corrections;
   s.standby_reply = robot.rsi_standby_reply;
-  s.names = telegram_names_from(robot.telegram);
   s.cpu = robot.rsi_cpu;
   s.standby_cpu = robot.rsi_standby_cpu;
   s.spin_us = robot.rsi_spin_us;
   s.standby_after_us = robot.rsi_standby_after_us;
+  s.names = telegram_names_from(robot.telegram);
   return s;
 }
 
@@ -98,6 +99,13 @@ void RsiDriver::configure(const RsiDriverSettings& settings) {
     throw ConfigError("rsi: at most " + std::to_string(kMaxDigitalInputs) + " digital inputs");
   }
   if (settings.format.sentype.empty()) throw ConfigError("rsi: sentype is empty");
+  // CPU_SET silently ignores a CPU beyond the set; refuse it here rather than run unpinned.
+  for (const int cpu : {settings.cpu, settings.standby_cpu}) {
+    if (cpu < -1 || cpu >= CPU_SETSIZE) {
+      throw ConfigError("rsi: a CPU to pin to must be -1 (none) or 0.." + std::to_string(CPU_SETSIZE - 1) + ", got " +
+                        std::to_string(cpu));
+    }
+  }
   if (settings.spin_us < 0 || settings.spin_us * 2 >= settings.cycle_ms * 1000) {
     throw ConfigError("rsi: spin_us must be >= 0 and below half the cycle, got " + std::to_string(settings.spin_us));
   }
@@ -149,6 +157,8 @@ void RsiDriver::activate(RsiCycleHandler* handler) {
   if (impl_->running.load()) return;
   impl_->handler = handler;
   impl_->have_last = false;
+  impl_->affinity_errno.store(0);  // a refusal of an earlier activation's CPU is not this one's
+  impl_->standby_affinity_errno.store(0);
   impl_->fault.store(RsiFault::none);
   impl_->state.store(RsiState::waiting_for_robot);
   impl_->running.store(true);
@@ -256,7 +266,10 @@ RsiStatus RsiDriver::status() const {
   s.reply_latency = d.latency.summary();
   s.wakeup_latency = d.wakeup_latency.summary();
   s.kernel_timestamps = d.kernel_timestamps;
+  s.cpu = d.settings.cpu;
   s.pinned = d.settings.cpu >= 0 && d.thread_ready.load() && d.affinity_errno.load() == 0;
+  s.standby_cpu = d.settings.standby_cpu;
+  s.standby_pinned = d.settings.standby_cpu >= 0 && d.standby_ready.load() && d.standby_affinity_errno.load() == 0;
   s.realtime_scheduling = d.realtime_ok.load();
   s.memory_locked = d.memory_locked.load();
   s.standby_running = d.standby_ready.load();

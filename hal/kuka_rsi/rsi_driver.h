@@ -35,7 +35,9 @@ struct RsiDriverSettings {
   SenFormat format;
   bool realtime = true;  // SCHED_FIFO + mlockall; a warning (not an error) when not permitted
   int realtime_priority = 60;
-  int cpu = -1;  // pin the RSI thread to this CPU; -1: no pinning
+  // Pin the RSI thread to this CPU; -1: no pinning. One the process may not run on (not on this
+  // machine, offline, outside its cpuset) is a warning and the thread runs unpinned.
+  int cpu = -1;
   // > 0: sleep until this long before the next telegram is due (last receipt + cycle), then
   // busy-poll the socket until it arrives or as long again after it was due. Trades up to
   // 2 * spin_us of CPU per cycle for the scheduler's wake-up path. 0: block in poll() only.
@@ -49,9 +51,9 @@ struct RsiDriverSettings {
   // running (this VM stops single vCPUs for ~100 ms) - with the last correction again (a hold,
   // Stop as last sent) instead of letting the robot count a late reply. It never starts a
   // session and never calls the handler. docs/rsi.md "Standby reply". settings_from():
-  // robot.rsi_standby_reply.
+  // robot.rsi_standby_reply, robot.rsi_standby_cpu, robot.rsi_standby_after_us.
   bool standby_reply = false;
-  int standby_cpu = -1;         // -1: no pinning (pin it to another CPU than `cpu`)
+  int standby_cpu = -1;         // -1: no pinning (pin it to another CPU than `cpu`); as `cpu`
   int standby_after_us = 2000;  // > 0 and below the cycle
   void (*on_standby_thread_start)() = nullptr;  // test probe, called once on the standby thread
   std::size_t pose_history_size = 8192;  // ~33 s at 4 ms
@@ -59,7 +61,8 @@ struct RsiDriverSettings {
   std::size_t command_queue_size = 4096;
 };
 
-// From the cell config (robot.*, robot.telegram names); the rest keeps the defaults above.
+// From the cell config (robot.*, robot.telegram names, the threads' CPUs, spin and standby); the
+// rest keeps the defaults above.
 RsiDriverSettings settings_from(const RobotSpec& robot);
 RsiTelegramNames telegram_names_from(const RsiTelegramSpec& spec);
 
@@ -137,9 +140,12 @@ struct RsiStatus {
   bool kernel_timestamps = false; // SO_TIMESTAMPNS: receipt times are the kernel's (else: read time)
   bool realtime_scheduling = false;  // SCHED_FIFO verified with pthread_getschedparam
   bool memory_locked = false;
+  int cpu = -1;                   // settings.cpu, as asked
   bool pinned = false;            // settings.cpu >= 0 and the affinity took
   bool standby_running = false;   // settings.standby_reply and its thread is set up
   bool standby_realtime = false;  // the standby thread's SCHED_FIFO verified
+  int standby_cpu = -1;           // settings.standby_cpu, as asked
+  bool standby_pinned = false;    // standby running, settings.standby_cpu >= 0 and the affinity took
   Six last_actual_pose{};
   std::uint64_t last_ipoc = 0;
 };

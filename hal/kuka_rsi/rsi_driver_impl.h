@@ -55,7 +55,7 @@ struct RsiDriver::Impl {
   std::atomic<bool> acknowledge_requested{false};
   std::atomic<bool> reset_requested{false};
   std::atomic<bool> realtime_ok{false}, memory_locked{false};
-  std::atomic<int> realtime_errno{0}, mlock_errno{0}, affinity_errno{0};
+  std::atomic<int> realtime_errno{0}, mlock_errno{0}, affinity_errno{0}, standby_affinity_errno{0};
 
   // Written by the RSI thread only.
   Counter datagrams, replies, stale_skipped, duplicates, reordered, garbage, without_ipoc,

@@ -1,5 +1,6 @@
 // The driver's second, non-real-time thread: everything that may block or allocate (logging,
 // the fault dump), at most one warning line per second.
+#include <pthread.h>
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
@@ -12,13 +13,24 @@ namespace pelletcell::rsi {
 
 void RsiDriver::Impl::monitor_loop() {
   using namespace std::chrono;
+  pthread_setname_np(pthread_self(), "rsi-monitor");
   bool warned_realtime = false;
   RsiState last_state = state.load();
   auto last_warning = steady_clock::now() - seconds(2);
   std::uint64_t seen_intervals = 0, seen_overruns = 0, seen_late = 0, seen_garbage = 0;
+  // Both threads are set up (activate() waits for them): where they run, once, for the log of a run.
+  const auto where = [](int cpu, bool took) {
+    if (cpu < 0) return std::string("unpinned");
+    return took ? "on CPU " + std::to_string(cpu) : "unpinned (CPU " + std::to_string(cpu) + " refused)";
+  };
+  const std::string standby =
+      standby_ready.load() ? "standby thread " + where(settings.standby_cpu, standby_affinity_errno.load() == 0)
+                           : std::string("no standby");
+  spdlog::info("rsi: RSI thread {}, {}", where(settings.cpu, affinity_errno.load() == 0), standby);
   while (running.load()) {
     std::this_thread::sleep_for(milliseconds(50));
-    if (!warned_realtime && (realtime_errno.load() || mlock_errno.load() || affinity_errno.load())) {
+    if (!warned_realtime &&
+        (realtime_errno.load() || mlock_errno.load() || affinity_errno.load() || standby_affinity_errno.load())) {
       warned_realtime = true;
       if (realtime_errno.load()) {
         spdlog::warn("rsi: SCHED_FIFO priority {} not granted ({}); running with normal scheduling",
@@ -26,7 +38,12 @@ void RsiDriver::Impl::monitor_loop() {
       }
       if (mlock_errno.load()) spdlog::warn("rsi: mlockall failed ({}); pages may fault", std::strerror(mlock_errno.load()));
       if (affinity_errno.load()) {
-        spdlog::warn("rsi: cannot pin the RSI thread to CPU {} ({})", settings.cpu, std::strerror(affinity_errno.load()));
+        spdlog::warn("rsi: cannot pin the RSI thread to CPU {} ({}); it runs unpinned", settings.cpu,
+                     std::strerror(affinity_errno.load()));
+      }
+      if (standby_affinity_errno.load()) {
+        spdlog::warn("rsi: cannot pin the standby thread to CPU {} ({}); it runs unpinned", settings.standby_cpu,
+                     std::strerror(standby_affinity_errno.load()));
       }
     }
     const RsiState now_state = state.load();
@@ -50,6 +67,9 @@ void RsiDriver::Impl::monitor_loop() {
       }
     }
   }
+  // The totals of this activation, for comparing runs from their logs.
+  spdlog::info("rsi: stopped after {} replies: {} late replies, {} answered by the standby, max Delay {}, {} link losses",
+               replies.get(), late_replies.get(), standby_replies.get(), max_delay.load(), link_losses.get());
 }
 
 std::string RsiDriver::Impl::fault_message() const {

@@ -66,12 +66,13 @@ std::int64_t RsiDriver::Impl::peek_oldest_receipt() {
 }
 
 void RsiDriver::Impl::standby_loop() {
+  pthread_setname_np(pthread_self(), "rsi-standby");  // for ps -L / top -H and the pinning test
   // mlockall is the process's: the RSI thread has done it.
   if (settings.standby_cpu >= 0) {
     cpu_set_t set;
     CPU_ZERO(&set);
     CPU_SET(settings.standby_cpu, &set);
-    pthread_setaffinity_np(pthread_self(), sizeof(set), &set);
+    standby_affinity_errno.store(pthread_setaffinity_np(pthread_self(), sizeof(set), &set));
   }
   if (settings.realtime) {
     sched_param param{};

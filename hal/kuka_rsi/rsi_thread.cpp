@@ -51,6 +51,7 @@ std::int64_t monotonic_ns() {
 }
 
 void RsiDriver::Impl::rsi_loop() {
+  pthread_setname_np(pthread_self(), "rsi");  // for ps -L / top -H and the pinning test
   setup_realtime();
   prefault_stack();
   faults_at_start = thread_page_faults();

@@ -2,8 +2,8 @@ pelletcell_test(NAME test_kuka_rsi LABEL unit
   SOURCES test_telegram.cpp test_controller_config.cpp test_reply_judge.cpp
   LIBS hal_kuka_rsi)
 pelletcell_test(NAME test_kuka_rsi_link LABEL integration TIMEOUT 300
-  SOURCES test_link.cpp test_move.cpp test_scripted_robot.cpp test_standby.cpp
-  LIBS hal_kuka_rsi sim_robot)
+  SOURCES test_link.cpp test_move.cpp test_scripted_robot.cpp test_standby.cpp test_pinning.cpp
+  LIBS hal_kuka_rsi sim_robot spdlog::spdlog)
 # Own executable: it replaces the global operator new/delete.
 pelletcell_test(NAME test_kuka_rsi_no_allocation LABEL integration TIMEOUT 120
   SOURCES test_no_allocation.cpp
