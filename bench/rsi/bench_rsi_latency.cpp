@@ -2,7 +2,7 @@
 // UDP, first on a quiet machine (baseline) and then while child processes load every CPU.
 //   bench_rsi_latency [--cycles N] [--baseline-cycles N] [--load-processes N] [--no-realtime]
 //                     [--driver-cpu N] [--robot-cpu N] [--spin-us N] [--robot-spin-us N] [--compare]
-//                     [--show-late N] [--standby]
+//                     [--show-late N] [--standby] [--standby-after-us N]
 // --compare runs the loaded case four times: nothing pinned, driver and robot pinned to
 // different CPUs, + the driver spinning before the due telegram, + the simulated controller
 // spinning before its tick. A cycle is late when no reply with its IPOC reached the simulated
@@ -13,6 +13,9 @@
 // tick, which after a stall of the controller's thread no reply could make) is printed beside.
 // --standby: the driver's standby reply on (RsiDriverSettings::standby_reply; pinned to the
 // CPU the driver is not pinned to, unpinned when the driver is not) in every run.
+// --standby-after-us N: how long a telegram stays unread before the standby answers it (default
+// 2000, the cell config's robot.rsi_standby_after_us); its replies come that late and make the
+// p99.9 of the reply latency, so this is the knob to measure that tail against.
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -39,6 +42,7 @@ struct Options {
   int driver_cpu = -1, robot_cpu = -1, spin_us = 0, robot_spin_us = 0;
   bool compare = false;
   bool standby = false;
+  int standby_after_us = 2000;  // RsiDriverSettings' default
   int show_late = 10;
 };
 
@@ -49,6 +53,7 @@ struct Variant {
 
 struct Row {
   std::string name;
+  int standby_after_us = 0;
   sim::SimRobotCounters robot;
   rsi::RsiStatus driver;
   double round_trip_p999_us = 0, round_trip_max_us = 0;  // as the robot saw it (kernel stamps)
@@ -110,6 +115,7 @@ Row run(const std::string& name, std::uint64_t cycles, const Options& options, c
   settings.cpu = variant.driver_cpu;
   settings.spin_us = variant.spin_us;
   settings.standby_reply = options.standby;
+  settings.standby_after_us = options.standby_after_us;
   if (variant.driver_cpu >= 0) settings.standby_cpu = variant.driver_cpu == 0 ? 1 : 0;
   settings.cycle_log_size = cycles + 1000;  // keep every cycle for the attribution below
   rsi::RsiDriver driver;
@@ -127,6 +133,7 @@ Row run(const std::string& name, std::uint64_t cycles, const Options& options, c
   robot.stop();
   Row row;
   row.name = name;
+  row.standby_after_us = settings.standby_after_us;
   row.driver = driver.status();
   driver.deactivate();
   row.robot = robot.counters();
@@ -159,7 +166,7 @@ std::string setup_text(const Row& r) {
   std::string s = r.driver.realtime_scheduling ? "FIFO" : "normal";
   if (r.driver.memory_locked) s += "+mlock";
   if (r.driver.pinned) s += "+pin";
-  if (r.driver.standby_running) s += "+standby";
+  if (r.driver.standby_running) s += "+standby " + std::to_string(r.standby_after_us) + " us";
   s += " / ";
   s += r.robot.realtime_scheduling ? "FIFO" : "normal";
   if (r.robot.pinned) s += "+pin";
@@ -213,6 +220,7 @@ bool parse(int argc, char** argv, Options& o) {
       else if (arg == "--no-realtime") o.realtime = false;
       else if (arg == "--compare") o.compare = true;
       else if (arg == "--standby") o.standby = true;
+      else if (arg == "--standby-after-us" && has_value) o.standby_after_us = std::stoi(argv[++i]);
       else return false;
     } catch (const std::exception&) {
       return false;
@@ -229,7 +237,12 @@ int main(int argc, char** argv) {
     std::fprintf(stderr,
                  "usage: bench_rsi_latency [--cycles N] [--baseline-cycles N] [--load-processes N] [--no-realtime]\n"
                  "                         [--driver-cpu N] [--robot-cpu N] [--spin-us N] [--robot-spin-us N]\n"
-                 "                         [--compare] [--show-late N] [--standby]\n");
+                 "                         [--compare] [--show-late N] [--standby] [--standby-after-us N]\n");
+    return 2;
+  }
+  if (options.standby_after_us <= 0 || options.standby_after_us >= 4000) {
+    std::fprintf(stderr, "bench_rsi_latency: --standby-after-us must be > 0 and below the 4 ms cycle, got %d\n",
+                 options.standby_after_us);
     return 2;
   }
   const Variant configured{"", options.driver_cpu, options.robot_cpu, options.spin_us, options.robot_spin_us};
