@@ -255,6 +255,7 @@ void SimCellServer::Impl::capture_loop() {
   const std::int64_t period = scanner.profile_period_ns();
   ScanWorld scan;
   bool was_streaming = false;
+  bool captured_in_stream = false;
   std::int64_t deadline = 0;
   while (running.load()) {
     const bool streaming = publisher->streaming();
@@ -262,6 +263,7 @@ void SimCellServer::Impl::capture_loop() {
       spdlog::info("scanner: client {} profiles (published {}, dropped {})", streaming ? "started" : "stopped",
                    publisher->published(), publisher->dropped());
       was_streaming = streaming;
+      captured_in_stream = false;
       deadline = monotonic_ns() + period;
     }
     if (!streaming) {
@@ -270,12 +272,17 @@ void SimCellServer::Impl::capture_loop() {
     }
     sleep_until_ns(deadline);
     const std::int64_t now = monotonic_ns();
+    // Before the stream's first profile the client has no counter to see a jump against: a late
+    // start only moves the first slot, and a gap that fell due while nobody streamed waits for
+    // the first profile (it vanished unseen when the client started streaming after it).
     if (const auto missed = (now - deadline) / period; missed > 0) {
-      scanner.skip_profiles(static_cast<std::uint32_t>(missed));
-      profiles_missed.fetch_add(static_cast<std::uint64_t>(missed));
+      if (captured_in_stream) {
+        scanner.skip_profiles(static_cast<std::uint32_t>(missed));
+        profiles_missed.fetch_add(static_cast<std::uint64_t>(missed));
+      }
       deadline += missed * period;
     }
-    if (const std::uint32_t gap = pending_gap.exchange(0); gap > 0) {
+    if (const std::uint32_t gap = captured_in_stream ? pending_gap.exchange(0) : 0; gap > 0) {
       scanner.skip_profiles(gap);
       profiles_gapped.fetch_add(gap);
       deadline += static_cast<std::int64_t>(gap) * period;
@@ -290,6 +297,7 @@ void SimCellServer::Impl::capture_loop() {
     try {
       publisher->publish(scanner.capture(scan, T_base_sensor, deadline));
       profiles_captured.fetch_add(1);
+      captured_in_stream = true;
     } catch (const Error& e) {
       spdlog::error("scanner: capture failed: {}", e.what());
     }

@@ -33,7 +33,11 @@ TEST_CASE("scanner stream: profiles at the robot's pose over the pile; a gap is 
   s.modbus_port = 0;
   s.scanner_port = 0;
   s.rsi_port = arm.port();
-  s.faults = parse_fault_script("at 1.2 scanner_gap 7\n", "test");
+  // Due at once, so always before the acquisition below starts: it waits for the stream's first
+  // profile and shows as a counter jump right after it. ("at 1.2" raced the start-up: on a
+  // loaded machine the move and the connect took longer, the gap landed on the first profile,
+  // where no client can see a jump, and lost was 7 short.)
+  s.faults = parse_fault_script("at 0 scanner_gap 7\n", "test");
   SimCellServer server(std::move(s));
   server.start();
   arm.wait_for_session(1);
@@ -52,7 +56,7 @@ TEST_CASE("scanner stream: profiles at the robot's pose over the pile; a gap is 
   source->activate();
   REQUIRE(scanner::wait_for_state(*source, scanner::ScannerState::connected, 3000));
   source->start_acquisition();
-  std::this_thread::sleep_for(1500ms);  // the gap falls due at 1.2 s after the sim started
+  std::this_thread::sleep_for(600ms);  // ~300 profiles at 500 Hz
   source->stop_acquisition();
   std::this_thread::sleep_for(50ms);
   const auto profiles = source->take_profiles();
@@ -63,8 +67,16 @@ TEST_CASE("scanner stream: profiles at the robot's pose over the pile; a gap is 
 
   REQUIRE(profiles.size() > 100);
   CHECK(stats.profiles_gapped == 7);
-  // Every counter jump the driver saw is a gap or a slot the capture thread could not keep.
-  CHECK(status.lost == stats.profiles_gapped + stats.profiles_missed);
+  // The stream starts at the scanner's counter 0 and the driver counts every jump after it.
+  CHECK(profiles.front().stamp.counter == 0);
+  CHECK(status.lost == profiles.back().stamp.counter + 1 - profiles.size());
+  // Every jump is the gap or a slot the capture thread could not keep. Not an equality with the
+  // simulator's miss count: slots it missed after the driver's last kept profile (the profiles
+  // in flight when STOP was asked for are not kept) are counted there and seen by no client;
+  // one of 3 runs under load failed the equality (output not kept; this is the window the code
+  // leaves open).
+  CHECK(status.lost >= stats.profiles_gapped);
+  CHECK(status.lost <= stats.profiles_gapped + stats.profiles_missed);
   CHECK(status.frames_bad == 0);
   INFO("captured " << stats.profiles_captured << " missed " << stats.profiles_missed << " cpu us/profile "
                    << stats.capture_cpu_us_mean);
