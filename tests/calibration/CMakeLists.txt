@@ -1,6 +1,6 @@
 pelletcell_test(NAME test_calibration LABEL unit
   SOURCES test_sphere_solver.cpp test_sphere_sim.cpp test_sphere_sim_calibration.cpp
-    test_sphere_session_json.cpp test_tcp_pivot.cpp
+    test_sphere_session_json.cpp test_tcp_pivot.cpp test_camera_laser.cpp
   LIBS core_calibration sim_calibration)
 # Runs the built pelletctl: the calibrate-scanner command-line contract.
 pelletcell_test(NAME test_calibrate_cli LABEL integration
