@@ -8,3 +8,6 @@ target_link_libraries(camera_calibration_bench PRIVATE sim_calibration_camera co
 # TCP by the pivot method vs poses, tilt, touch and robot pose error.
 add_executable(tcp_calibration_bench tcp_calibration_bench.cpp)
 target_link_libraries(tcp_calibration_bench PRIVATE sim_calibration core_calibration pelletcell_warnings)
+# Camera to laser (Zhang & Pless) vs views, range noise and the camera's plane error.
+add_executable(camera_laser_bench camera_laser_bench.cpp)
+target_link_libraries(camera_laser_bench PRIVATE sim_calibration core_calibration pelletcell_warnings)
