@@ -159,8 +159,9 @@ void CameraStreamServer::Impl::run() {
     }
     for (std::size_t i = clients.size(); i-- > 0;) {
       if (keep[i]) continue;
-      clients.erase(clients.begin() + static_cast<std::ptrdiff_t>(i));
+      // Counted before the close: a client that sees its link end must find itself counted.
       dropped.fetch_add(1);
+      clients.erase(clients.begin() + static_cast<std::ptrdiff_t>(i));
     }
     any_streaming.store(std::any_of(clients.begin(), clients.end(), [](const Client& c) { return c.streaming; }));
     if (fds[0].revents) accept_client();
