@@ -46,8 +46,12 @@ TEST_CASE("the RSI handler allocates nothing: moves, a stop and a session restar
   alloc_count::allocations = 0;
   alloc_count::counting = true;
   rig.motion.move_linear(flange(530, 20, 470, 3, 0, 178), 200);
+  const Eigen::Isometry3d before_interrupted = rig.robot_pose();
   auto interrupted = std::async(std::launch::async, [&] { rig.motion.move_linear(flange(650, 0, 470), 100); });
-  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  // Stop only once the move is under way: a stop at rest is not carried into the next move, so a
+  // stop that came before the async move began (a fixed 300 ms sleep did, on a loaded machine)
+  // would let the move finish and not throw.
+  REQUIRE(wait_until([&] { return translation_distance_mm(rig.robot_pose(), before_interrupted) > 10; }, 10.0));
   rig.motion.stop_motion();
   CHECK_THROWS_AS(interrupted.get(), MotionInterrupted);
   const std::uint64_t cycles_before_restart = g_probe_cycles.load();
