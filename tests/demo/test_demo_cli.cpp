@@ -17,6 +17,11 @@ struct Run {
   std::string output;
 };
 
+// Per process: suites of other build directories run on the same machine at the same time.
+fs::path scratch(const std::string& name) {
+  return fs::temp_directory_path() / ("pelletcell_demo_cli_" + std::to_string(::getpid()) + "_" + name);
+}
+
 Run demo(const std::string& arguments) {
   const fs::path console = fs::temp_directory_path() / ("pelletcell_demo_cli_" + std::to_string(::getpid()) + ".out");
   const std::string command = std::string(PELLETCELL_BINARY_DIR) + "/tools/pelletctl/pelletctl demo " + arguments +
@@ -32,7 +37,7 @@ Run demo(const std::string& arguments) {
 }  // namespace
 
 TEST_CASE("demo cli: bad arguments are usage errors") {
-  const fs::path out = fs::temp_directory_path() / "pelletcell_demo_cli_out";
+  const fs::path out = scratch("out");
   for (const std::string& args : {std::string("--pellets 0"), std::string("--pellets many"), std::string("--seed -1"),
                                   std::string("--colour red"), std::string("extra"), std::string("--timeout -5")}) {
     INFO(args);
@@ -47,12 +52,12 @@ TEST_CASE("demo cli: bad arguments are usage errors") {
 }
 
 TEST_CASE("demo cli: a missing or invalid config exits 3 naming the file") {
-  const fs::path out = fs::temp_directory_path() / "pelletcell_demo_cli_out";
+  const fs::path out = scratch("out");
   const Run missing = demo("--config /nonexistent/cell.yaml --out " + out.string());
   CHECK(missing.exit_code == 3);
   CHECK(missing.output.find("/nonexistent/cell.yaml") != std::string::npos);
 
-  const fs::path bad = fs::temp_directory_path() / "pelletcell_demo_cli_bad.yaml";
+  const fs::path bad = scratch("bad.yaml");
   std::ofstream(bad) << "pellet: {diameter: 12}\n";
   const Run invalid = demo("--config " + bad.string() + " --out " + out.string());
   CHECK(invalid.exit_code == 3);
