@@ -21,7 +21,10 @@ inline RsiDriverSettings driver_settings() {
   s.port = 0;
   // SCHED_FIFO where permitted (root, CI here): the machine is shared with parallel builds.
   s.realtime = true;
-  s.link_lost_cycles = 10;
+  // 200 ms, as in the sim cell: longer than the ~100 ms for which this VM stops a vCPU under load
+  // (docs/BENCHMARKS.md, RSI link), which with 10 cycles (40 ms) was a link loss mid-move. The
+  // link-loss tests set their own, shorter value.
+  s.link_lost_cycles = 50;
   s.rsi_timeout_cycles = 100;
   return s;
 }

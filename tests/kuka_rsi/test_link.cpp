@@ -39,16 +39,22 @@ TEST_CASE("the driver answers the newest telegram of every cycle, to the robot's
   // The robot's source port is not the port we listen on, so a good reply proves we answered
   // the datagram's source address.
   CHECK(link.robot->robot_port() != link.driver.bound_port());
+  CHECK(link.driver.state() == RsiState::active);
+  // The counts are compared once both sides are still: read while the robot sends, the robot's
+  // count runs ahead of the driver's by whatever the test thread's own delay between the two
+  // reads was (and the driver counts a reply after sendto). The link loss that follows the stop
+  // means the RSI thread has read and answered everything the robot sent.
+  link.robot->stop();
+  REQUIRE(wait_until([&] { return link.driver.state() == RsiState::link_lost; }));
   const auto status = link.driver.status();
   const auto robot = link.robot->counters();
   // Every telegram is answered or, when the thread was held up (this is a shared VM), superseded
   // by a newer one that was answered instead; never answered twice.
   const auto c = status.counters;
-  CHECK(c.replies + c.stale_skipped + 2 >= robot.telegrams_sent);
-  CHECK(c.replies <= robot.telegrams_sent + 1);  // the tick in progress is counted at its end
+  CHECK(c.replies + c.stale_skipped == robot.telegrams_sent);
   CHECK(robot.repeated_replies == 0);
   CHECK(robot.good_replies >= robot.cycles / 2);
-  CHECK(status.state == RsiState::active);
+  CHECK(c.link_losses == 1);  // the stop's
   CHECK(status.counters.sessions == 1);
   CHECK(status.counters.garbage == 0);
   CHECK(status.reply_latency.count == status.counters.replies);
