@@ -62,7 +62,10 @@ class RsiArm {
       : robot_(config.robot), T_flange_tcp_(to_isometry(config.gripper.T_flange_tcp)) {
     rsi::RsiDriverSettings settings = rsi::settings_from(config.robot);
     settings.port = 0;
-    settings.realtime = false;
+    // SCHED_FIFO where permitted, as the daemon runs it: the machine is shared with builds, and
+    // after the 280 ms scripted silence only 120 ms are left before the robot's Timeout (100
+    // cycles); an ordinary thread waiting for a CPU behind the builds could use them up.
+    settings.realtime = true;
     driver_.configure(settings);
     driver_.activate(&handler_);
   }

@@ -58,6 +58,7 @@ struct Cell {
     s.scanner_port = 0;
     s.rsi_port = arm.port();
     s.rsi_restart_ms = 200;
+    s.realtime_robot = true;  // as pelletcell-sim runs it: a robot clock that load cannot stretch
     s.faults = parse_fault_script(fault_script, "test");
     s.make_publisher = [this](const std::string&, std::uint16_t) {
       auto p = std::make_unique<CollectingPublisher>();
