@@ -39,6 +39,16 @@ void board_plane(const Eigen::Isometry3d& T_A_board, Eigen::Vector3d& n_A, doubl
   }
 }
 
+void plane_in_frame(const Eigen::Isometry3d& T_A_B, const Eigen::Vector3d& n_A, double d_A_mm,
+                    Eigen::Vector3d& n_B, double& d_B_mm) {
+  // n_A . (R x_B + t) = d_A  <=>  (R^T n_A) . x_B = d_A - n_A . t. Locals first: the outputs
+  // may be the inputs.
+  const Eigen::Vector3d n = T_A_B.linear().transpose() * n_A;
+  const double d = d_A_mm - n_A.dot(T_A_B.translation());
+  n_B = d < 0 ? Eigen::Vector3d(-n) : n;
+  d_B_mm = std::abs(d);
+}
+
 CameraLaserResult calibrate_camera_laser(const std::vector<LaserPlaneView>& all,
                                          const CameraLaserOptions& o) {
   std::vector<const LaserPlaneView*> views;

@@ -56,4 +56,10 @@ CameraLaserResult calibrate_camera_laser(const std::vector<LaserPlaneView>& view
 // The plane of a board (z = 0 of T_A_board, any side) as LaserPlaneView wants it (d >= 0).
 void board_plane(const Eigen::Isometry3d& T_A_board, Eigen::Vector3d& n_A, double& d_A_mm);
 
+// The same plane in frame B, given T_A_B (maps B coordinates to A), with d >= 0: how a plane
+// the camera saw is carried into the flange frame (T_camera_flange = T_base_camera^-1 *
+// T_base_flange), so that the solver gives T_flange_sensor from views at different robot poses.
+void plane_in_frame(const Eigen::Isometry3d& T_A_B, const Eigen::Vector3d& n_A, double d_A_mm,
+                    Eigen::Vector3d& n_B, double& d_B_mm);
+
 }  // namespace pelletcell

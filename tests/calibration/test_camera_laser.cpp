@@ -128,6 +128,41 @@ TEST_CASE("camera-laser: plane errors of the camera dominate", "[calibration][ca
   CHECK(one.second < 0.4);
 }
 
+TEST_CASE("camera-laser: planes carried into the flange frame give T_flange_sensor", "[calibration][camera_laser]") {
+  // The robot moves between the views; the camera's plane of each view is carried into that
+  // view's flange frame, the laser points stay in the sensor frame: the solver's frame A is the
+  // flange and its answer the mount.
+  const Eigen::Isometry3d T_base_camera = to_isometry({500, 0, 900, 0, 0, 180});
+  const Eigen::Isometry3d T_flange_sensor = to_isometry({1.2, -0.8, 60.5, 90.3, 0.2, -0.4});
+  LaserBoardPlan one;
+  one.views = 1;
+  std::vector<LaserPlaneView> views;
+  for (int i = 0; i < 10; ++i) {
+    const Eigen::Isometry3d T_base_flange =
+        to_isometry({500.0 + 10 * i, -160.0 + 7 * i, 600.0 - 5 * i, 15.0 * i, -10.0 + 3 * i, 170.0 - 4 * i});
+    const Eigen::Isometry3d T_camera_sensor = T_base_camera.inverse() * T_base_flange * T_flange_sensor;
+    auto v = simulate_laser_board_views(T_camera_sensor, one, static_cast<std::uint64_t>(i + 1)).front().view;
+    plane_in_frame(T_base_camera.inverse() * T_base_flange, v.n_A, v.d_A_mm, v.n_A, v.d_A_mm);
+    views.push_back(v);
+  }
+  const auto r = calibrate_camera_laser(views);
+  INFO("error " << translation_distance_mm(r.T_A_sensor, T_flange_sensor) << " mm "
+                << rotation_distance_deg(r.T_A_sensor, T_flange_sensor) << " deg");
+  CHECK(translation_distance_mm(r.T_A_sensor, T_flange_sensor) < 4 * std::sqrt(r.sigma[0] * r.sigma[0] +
+                                                                               r.sigma[1] * r.sigma[1] +
+                                                                               r.sigma[2] * r.sigma[2]));
+  CHECK(translation_distance_mm(r.T_A_sensor, T_flange_sensor) < 0.1);
+  CHECK(rotation_distance_deg(r.T_A_sensor, T_flange_sensor) < 0.02);
+  // The plane carried there and back is the same plane.
+  Eigen::Vector3d n;
+  double d = 0;
+  const Eigen::Isometry3d T = to_isometry({10, 20, 30, 40, 50, 60});
+  plane_in_frame(T, views[0].n_A, views[0].d_A_mm, n, d);
+  plane_in_frame(T.inverse(), n, d, n, d);
+  CHECK((n - views[0].n_A).norm() < 1e-12);
+  CHECK(std::abs(d - views[0].d_A_mm) < 1e-9);
+}
+
 TEST_CASE("camera-laser: board sets that do not constrain the pose are refused", "[calibration][camera_laser]") {
   LaserBoardPlan plan;
   const auto sim = views_of(simulate_laser_board_views(truth(), plan, 3));
