@@ -180,6 +180,7 @@ picking:
   scan_passes: [0, 2]
   infer_empty: true
   turned_after_batch: true
+  turned_in_plan: true
 
 daemon:
   state_dir: /var/lib/pelletcell

@@ -172,6 +172,7 @@ picking:
   scan_passes: [0, 2]           # sweeps merged into one scan: 0 straight down, 1/2 tilted +-15 deg
   infer_empty: true             # no confirming scan when the scan of the last batch proves the bin empty once picked
   turned_after_batch: true      # wall-blocked pellets the batch did not touch: cup turned on the mantle, same scan
+  turned_in_plan: true          # the planner turns the cup on the mantle away from a neighbour or wall over the top line
 
 # The daemon process; its command line overrides these (systemd gives the directories).
 daemon:

@@ -68,6 +68,7 @@ std::optional<TurnedPick> turned_mantle_pick(const std::vector<Detection>& detec
       if (std::acos(std::clamp(n.z(), -1.0, 1.0)) * 180 / kPi > max_tilt) continue;
       const Eigen::Vector3d point = d.pose.center_mm + d.pose.radius_mm * n;
       if (!tool_path_clear(detections, index, point, n, params)) continue;
+      if (!lift_hits(detections, index, n, params).empty()) continue;  // lifted out it would push a neighbour
       TurnedPick out;
       out.turn_deg = sign * turn;
       out.candidate.pick_point_mm = point;

@@ -227,6 +227,9 @@ struct PickingPolicy {
   // pick came near with the cup turned on their mantle (core/cell/recovery.cpp), instead of only
   // after a rescan that found nothing else pickable.
   bool turned_after_batch = false;
+  // The planner may put the cup on the mantle turned about the pellet axis (up to 60 deg, the
+  // normal within the cup's tilt) when a neighbour or a wall blocks the top line's tool path.
+  bool turned_in_plan = false;
 };
 
 // The daemon process (overridable on its command line; systemd sets the directories).

@@ -396,7 +396,7 @@ PickingPolicy read_picking(MapReader& root, const SourceMap& source) {
       "picking", {"scan_speed_mm_s", "approach_distance", "approach_speed_mm_s", "transfer_height",
                   "tube_release_height", "tube_pass_timeout_ms", "vacuum_timeout_ms", "max_attempts", "retry_shift",
                   "max_recovery_scans", "max_picks_per_scan", "scan_passes", "infer_empty",
-                  "turned_after_batch"});
+                  "turned_after_batch", "turned_in_plan"});
   PickingPolicy out;
   out.scan_speed_mm_s = section.number("scan_speed_mm_s", positive_up_to(10000));
   out.approach_distance_mm = section.number("approach_distance", positive_up_to(1000));
@@ -412,6 +412,7 @@ PickingPolicy read_picking(MapReader& root, const SourceMap& source) {
   out.scan_passes = read_scan_passes(section, source);
   out.infer_empty = section.boolean("infer_empty");
   out.turned_after_batch = section.boolean("turned_after_batch");
+  out.turned_in_plan = section.boolean("turned_in_plan");
   return out;
 }
 

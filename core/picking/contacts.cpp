@@ -35,4 +35,40 @@ double tool_gap(const Eigen::Vector3d& p, const Eigen::Vector3d& approach, doubl
   return gap;
 }
 
+std::vector<int> lift_hits(const std::vector<Cylinder>& pellets, const std::vector<std::vector<Eigen::Vector3d>>& samples,
+                           int index, const Eigen::Vector3d& approach, double length, double clearance,
+                           double tolerance) {
+  std::vector<int> hits;
+  const Eigen::Vector3d a = approach.normalized();
+  const Cylinder& part = pellets[static_cast<std::size_t>(index)];
+  const auto& part_samples = samples[static_cast<std::size_t>(index)];
+  const double bound = std::hypot(part.radius_mm, 0.5 * part.length_mm);
+  for (std::size_t j = 0; j < pellets.size(); ++j) {
+    if (static_cast<int>(j) == index) continue;
+    const Cylinder& other = pellets[j];
+    const double reach = bound + std::hypot(other.radius_mm, 0.5 * other.length_mm) + clearance;
+    // Both ways: a rim corner pokes between the other's samples.
+    auto gap_at = [&](double s) {
+      Cylinder moved = part;
+      moved.center_mm += s * a;
+      double gap = 1e300;
+      for (const auto& q : samples[j]) gap = std::min(gap, surface_distance(moved, q));
+      for (const auto& p : part_samples) gap = std::min(gap, surface_distance(other, p + s * a));
+      return gap;
+    };
+    double allowed = clearance - tolerance;  // apart beyond reach: the gap exceeds the clearance
+    for (double s = 0; s <= length; s += 0.5) {
+      if ((part.center_mm + s * a - other.center_mm).norm() > reach) continue;
+      const double g = gap_at(s);
+      if (s == 0) {
+        allowed = std::min(g, clearance) - tolerance;
+      } else if (g < allowed) {
+        hits.push_back(static_cast<int>(j));
+        break;
+      }
+    }
+  }
+  return hits;
+}
+
 }  // namespace pelletcell::picking

@@ -19,4 +19,11 @@ double surface_gap(const Cylinder& a, const std::vector<Eigen::Vector3d>& a_samp
 double tool_gap(const Eigen::Vector3d& p, const Eigen::Vector3d& approach, double length, double radius,
                 const std::vector<Eigen::Vector3d>& samples);
 
+// The pellets (indices into `pellets`, `samples` theirs) that carrying pellets[index] out along
+// `approach` for `length` mm brings closer than `clearance`, or closer at all to one nearer than
+// that already (less `tolerance`: a part may slide along a neighbour, not press into it).
+std::vector<int> lift_hits(const std::vector<Cylinder>& pellets, const std::vector<std::vector<Eigen::Vector3d>>& samples,
+                           int index, const Eigen::Vector3d& approach, double length, double clearance,
+                           double tolerance);
+
 }  // namespace pelletcell::picking

@@ -1,5 +1,6 @@
 #include "core/picking/pick_planner.h"
 
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
 #include <numeric>
@@ -24,6 +25,13 @@ using picking::tool_gap;
 constexpr double kNearMm = 6.0;
 // The cup rim keeps this far inside the stretch of mantle the data shows.
 constexpr double kRunMarginMm = 0.5;
+// A pellet rests on the floor by itself: lowest point this close to it, axis this close to level
+// or upright (10x the detection's errors, far below the 12 mm a pellet beneath would lift it;
+// the empty-bin proof's rule, docs/cell-controller.md).
+constexpr double kRestToleranceMm = 1.0;
+constexpr double kLevelToleranceDeg = 3.0;
+// A lifted pellet may slide along a touching one (gap unchanged) but not press into it.
+constexpr double kLiftCloserMm = 0.05;
 
 double tilt_from_vertical_deg(const Eigen::Vector3d& n) {
   return std::acos(std::clamp(n.normalized().z(), -1.0, 1.0)) * 180.0 / 3.14159265358979323846;
@@ -34,7 +42,13 @@ struct Face {
   bool on_cap;
   std::string problem;      // empty if the cup fits on this face
   double axial_slack = 0;   // the pellet may sit this far either way along its axis
+  double turn_deg = 0;      // a mantle face turned about the axis from the top line
 };
+
+// Turned mantle faces: this step, and this far inside cup_max_tilt (the axis error is 0.01 deg,
+// the margin keeps the seal off the tilt limit the cup was qualified at).
+constexpr double kTurnStepDeg = 5;
+constexpr double kTurnTiltMarginDeg = 2;
 
 Face cap_face(const Cylinder& c, const PickParams& p) {
   Face f{c.center_mm + 0.5 * c.length_mm * c.axis, c.axis, true, "", 0};
@@ -43,9 +57,10 @@ Face cap_face(const Cylinder& c, const PickParams& p) {
   return f;
 }
 
-Face mantle_face(const Cylinder& c, const PickParams& p) {
-  const Eigen::Vector3d n = up_perpendicular(c.axis);
-  Face f{c.center_mm + c.radius_mm * n, n, false, "", 0};
+Face mantle_face(const Cylinder& c, const PickParams& p, double turn_deg = 0) {
+  const Eigen::Vector3d n =
+      Eigen::AngleAxisd(turn_deg * 3.14159265358979323846 / 180, c.axis.normalized()) * up_perpendicular(c.axis);
+  Face f{c.center_mm + c.radius_mm * n, n, false, "", 0, turn_deg};
   const double cup_r = 0.5 * p.cup_diameter_mm, R = c.radius_mm;
   const double sag = cup_r >= R ? 1e9 : R - std::sqrt(R * R - cup_r * cup_r);
   if (sag > p.mantle_sag_tolerance_mm) {
@@ -96,15 +111,17 @@ void place_on_observed_run(Face& f, const Detection& d, const PickParams& p) {
   f.axial_slack = slack_from_run(d);
 }
 
-// Distance the tool path keeps from the bin walls (horizontal), up to the wall top.
+// Distance the tool path keeps from the bin walls (horizontal), up to the wall top. A turned face
+// leans further: its path counts until the tool's rim (not its axis) is above the wall top.
 double wall_gap(const Face& f, double tool_r, const PickParams& p) {
   const BinSpec& b = p.bin;
   if (!(b.x_min_mm < b.x_max_mm) || !(b.y_min_mm < b.y_max_mm)) return 1e9;
   const double top = b.floor_z_mm + (b.wall_height_mm > 0 ? b.wall_height_mm : 3 * p.pellet.length_mm);
+  const double above = f.turn_deg != 0 ? tool_r : -1;
   double gap = 1e9;
   for (double t = 0; t <= p.tool_length_mm; t += 1.0) {
     const Eigen::Vector3d q = f.point + t * f.approach;
-    if (q.z() > top + 1) break;
+    if (q.z() - above > top) break;
     gap = std::min({gap, q.x() - b.x_min_mm, b.x_max_mm - q.x(), q.y() - b.y_min_mm, b.y_max_mm - q.y()});
   }
   return gap - tool_r;
@@ -146,6 +163,9 @@ struct FaceEval {
   Face face;
   double wall_clearance = 1e9;
   std::vector<std::pair<int, double>> near;  // (pellet, tool gap) within kNearMm, by pellet index
+  // Pellets the part would press into when lifted out along this face's approach (measured when
+  // first needed: most faces are refused before).
+  mutable std::optional<std::vector<int>> lift_hits;
 };
 
 struct Candidate {
@@ -176,6 +196,11 @@ class Planner {
         const bool t = surface_gap(extents_[i], samples_[i], extents_[j], samples_[j]) < params.contact_tolerance_mm;
         touching_[i][j] = touching_[j][i] = t ? 1 : 0;
       }
+    for (const auto& d : detections) {
+      const double tilt = tilt_deg(d.pose.axis);
+      rests_alone_.push_back(std::abs(lowest_z(d.pose) - params.bin.floor_z_mm) <= kRestToleranceMm &&
+                             std::min(tilt, std::abs(90.0 - tilt)) <= kLevelToleranceDeg);
+    }
     pile_top_ = params.bin.floor_z_mm + 1;
     for (const auto& d : detections) pile_top_ = std::max(pile_top_, d.pose.center_mm.z() + half_extents(d.pose).z());
     candidates_.resize(n_);
@@ -222,6 +247,17 @@ class Planner {
         if (gap < params_.clearance_mm) face_problem = "tool path hits pellet " + std::to_string(j);
       }
       if (face_problem.empty()) {
+        for (int j : lift_hits(i, f)) {
+          if (std::find(c.lying_on.begin(), c.lying_on.end(), j) != c.lying_on.end()) continue;  // below
+          if (gone[j]) {
+            face_after.push_back(j);
+          } else {
+            face_problem = "lifted out it would press into pellet " + std::to_string(j);
+            break;
+          }
+        }
+      }
+      if (face_problem.empty()) {
         chosen = &f;
         clearance = face_clearance;
         after = std::move(face_after);
@@ -234,6 +270,7 @@ class Planner {
     pick.approach = shown.face.approach;
     pick.on_cap = shown.face.on_cap;
     pick.axial_slack_mm = shown.face.axial_slack;
+    pick.turn_deg = shown.face.turn_deg;
     if (chosen) problem.clear();
     for (int j : c.lying_on) {
       if (!problem.empty()) break;
@@ -261,14 +298,25 @@ class Planner {
   }
 
   // May `k` follow the earlier member `m` in one batch? Not if they touch (picking m could move
-  // k) unless m lay on k and is lifted off it, nor if m's tool path passes near k.
-  bool may_follow(int k, int m, const PickCandidate& pick_m, bool sequential) const {
+  // k) unless m lay on k and is lifted off it, nor if m's tool path passes near k. "": it may.
+  std::string follow_problem(int k, int m, const PickCandidate& pick_m, bool sequential) const {
     if (touching_[k][m]) {
       const auto& on_k = candidates_[k].lying_on;
-      if (!sequential || std::find(on_k.begin(), on_k.end(), m) == on_k.end()) return false;
+      const bool lifted_off = sequential && std::find(on_k.begin(), on_k.end(), m) != on_k.end();
+      // m's lift was checked against k when m joined (lift_hits): it cannot press into k.
+      const bool stays = sequential && params_.follow_touching_at_rest && rests_alone_[k];
+      if (!lifted_off && !stays) return "touches batch pellet " + std::to_string(m);
     }
-    return tool_gap(pick_m.pick_point_mm, pick_m.approach, params_.tool_length_mm, tool_r_, samples_[k]) >=
-           params_.batch_margin_mm;
+    if (tool_gap(pick_m.pick_point_mm, pick_m.approach, params_.tool_length_mm, tool_r_, samples_[k]) <
+        params_.batch_margin_mm) {
+      std::ostringstream why;
+      why << "within " << params_.batch_margin_mm << " mm of batch pellet " << m << "'s tool path";
+      return why.str();
+    }
+    return {};
+  }
+  bool may_follow(int k, int m, const PickCandidate& pick_m, bool sequential) const {
+    return follow_problem(k, m, pick_m, sequential).empty();
   }
 
   int size() const { return n_; }
@@ -283,7 +331,19 @@ class Planner {
       case PelletClass::lying: faces = {mantle_face(d.pose, params_)}; break;
       case PelletClass::tilted: faces = {cap_face(d.pose, params_), mantle_face(d.pose, params_)}; break;
     }
-    std::sort(faces.begin(), faces.end(), [](const Face& a, const Face& b) { return a.approach.z() > b.approach.z(); });
+    c.fit_problem = fit_problem(d, params_);
+    if (d.cls != PelletClass::standing && !axial_guessed(d, params_) && c.fit_problem.empty()) {
+      const double max_tilt = params_.cup_max_tilt_deg - kTurnTiltMarginDeg;
+      for (double turn = kTurnStepDeg; turn <= params_.mantle_turn_max_deg + 1e-9; turn += kTurnStepDeg) {
+        for (double sign : {1.0, -1.0}) {
+          Face f = mantle_face(d.pose, params_, sign * turn);
+          if (tilt_from_vertical_deg(f.approach) <= max_tilt) faces.push_back(std::move(f));
+        }
+      }
+    }
+    // Most upright first; turned faces after the top line they turn from.
+    std::stable_sort(faces.begin(), faces.end(),
+                     [](const Face& a, const Face& b) { return a.approach.z() > b.approach.z() + 1e-12; });
     for (Face& f : faces) {
       if (f.problem.empty() && tilt_from_vertical_deg(f.approach) > params_.cup_max_tilt_deg) {
         std::ostringstream m;
@@ -299,7 +359,7 @@ class Planner {
       }
       if (f.problem.empty()) {
         for (int j = 0; j < n_; ++j) {
-          if (j == i) continue;
+          if (j == i || !within_reach(f, j)) continue;
           const double g = tool_gap(f.point, f.approach, params_.tool_length_mm, tool_r_, samples_[j]);
           if (g < kNearMm) fe.near.emplace_back(j, g);
         }
@@ -308,10 +368,30 @@ class Planner {
       c.faces.push_back(std::move(fe));
     }
     for (int j = 0; j < n_; ++j) {
-      if (j != i && touching_[i][j] && extents_[j].center_mm.z() > extents_[i].center_mm.z() + 0.25 * extents_[i].radius_mm)
-        c.lying_on.push_back(j);
+      if (j == i || !touching_[i][j]) continue;
+      // A pellet resting on the floor by itself leans on nothing, whatever its centre's height (a
+      // standing one beside a lying one is 2 mm higher).
+      if (params_.follow_touching_at_rest && rests_alone_[j]) continue;
+      if (extents_[j].center_mm.z() > extents_[i].center_mm.z() + 0.25 * extents_[i].radius_mm) c.lying_on.push_back(j);
     }
-    c.fit_problem = fit_problem(d, params_);
+  }
+
+  // What carrying pellet i out along the face's approach would press into (contacts.h): the world
+  // pushes what the part meets.
+  const std::vector<int>& lift_hits(int i, const FaceEval& f) const {
+    if (!f.lift_hits)
+      f.lift_hits = picking::lift_hits(extents_, samples_, i, f.face.approach, params_.tool_length_mm,
+                                       params_.clearance_mm, kLiftCloserMm);
+    return *f.lift_hits;
+  }
+
+  // Whether pellet j's surface can come within kNearMm of the face's tool path: its samples lie
+  // within the bounding sphere of its extent (a shortcut only; the gap is measured on the samples).
+  bool within_reach(const Face& f, int j) const {
+    const Cylinder& e = extents_[j];
+    const double bound = std::hypot(e.radius_mm, 0.5 * e.length_mm);
+    const double t = std::clamp((e.center_mm - f.point).dot(f.approach), 0.0, params_.tool_length_mm);
+    return (e.center_mm - (f.point + t * f.approach)).norm() - bound - tool_r_ < kNearMm + 0.5;
   }
 
   // Which other detection's top surface the point measured above pellet i lies on (-1: none).
@@ -341,6 +421,7 @@ class Planner {
   double tool_r_ = 0;
   double pile_top_ = 0;
   std::vector<Cylinder> extents_;
+  std::vector<char> rests_alone_;  // lies or stands on the floor by itself (kRestToleranceMm)
   std::vector<std::vector<Eigen::Vector3d>> samples_;
   std::vector<std::vector<char>> touching_;
   std::vector<Candidate> candidates_;
@@ -410,11 +491,40 @@ PickPlan plan_sequential_batch(const Planner& planner, const PickVeto& veto) {
     plan.batch.push_back(best);
     gone[best] = 1;
   }
+  // A pellet refused with nothing gone was refused for the first check that failed then, which
+  // may name a batch pellet ("tool path hits pellet 20" with 20 picked first): say what keeps it
+  // once the batch is gone, the state the next scan will judge.
+  for (int k = 0; k < n; ++k) {
+    if (gone[k] || refused[k]) continue;
+    PickCandidate& pick = plan.picks[k];
+    if (!pick.pickable) {
+      const PickCandidate now = planner.judge(k, gone).pick;
+      if (!now.pickable) {
+        pick.reason = now.reason;
+        continue;
+      }
+    }
+    for (int m : plan.batch) {
+      if (std::string why = planner.follow_problem(k, m, plan.picks[m], true); !why.empty()) {
+        (pick.pickable ? pick.waits : pick.reason) = (pick.pickable ? "" : "waits for a rescan: ") + why;
+        break;
+      }
+    }
+  }
   plan.order = pickable_first(plan.picks);
   return plan;
 }
 
 }  // namespace
+
+std::vector<int> lift_hits(const std::vector<Detection>& detections, int index, const Eigen::Vector3d& approach,
+                           const PickParams& params) {
+  if (index < 0 || index >= static_cast<int>(detections.size())) throw Error("lift_hits: no such detection");
+  std::vector<Cylinder> extents;
+  for (const auto& d : detections) extents.push_back(possible_extent(d, params));
+  return picking::lift_hits(extents, sample_all(extents, 1.0), index, approach, params.tool_length_mm,
+                            params.clearance_mm, kLiftCloserMm);
+}
 
 PickParams pick_params_from_config(const CellConfig& config) {
   PickParams p;
@@ -425,6 +535,8 @@ PickParams pick_params_from_config(const CellConfig& config) {
   p.tool_radius_mm = config.gripper.tool_radius_mm;  // the same body the sim world collides with
   p.tool_length_mm = config.gripper.tool_length_mm;
   p.max_incidence_deg = config.scanner.max_incidence_deg;
+  p.follow_touching_at_rest = true;
+  p.mantle_turn_max_deg = config.picking.turned_in_plan ? 60 : 0;
   return p;
 }
 

@@ -32,6 +32,17 @@ struct PickParams {
   // data, or off by more than this, or fitted worse than max_fit_rms_mm, is not picked.
   double max_axial_uncertainty_mm = 1.0;
   double max_fit_rms_mm = 0.15;
+  // When a neighbour or a wall blocks the tool path over the top line of a lying or tilted pellet,
+  // the cup may go on the mantle turned about the pellet axis (a cylinder seals all round), in 5
+  // deg steps up to this far, the normal 2 deg inside cup_max_tilt_deg; every other check as for
+  // the top line. Only for a pellet whose pose the data fixes (position along the axis observed,
+  // fit within max_fit_rms_mm). 0: the top line only.
+  double mantle_turn_max_deg = 0;
+  // Two touching pellets in one batch: the later one may follow when it rests on the floor by
+  // itself (lowest point within 1 mm of the floor, axis within 3 deg of level or upright: it
+  // leans on nothing) and the earlier one's lift out along its approach never brings the two
+  // closer. Off: touching pellets wait for a rescan (unless the earlier one lay on the later).
+  bool follow_touching_at_rest = false;
 };
 
 PickParams pick_params_from_config(const CellConfig& config);
@@ -50,6 +61,11 @@ struct PickCandidate {
   // Batch members that must be picked before this one: they lie on it or block its tool path
   // (pickable only after them; empty for a pellet that is free in the scan itself).
   std::vector<int> after;
+  // A mantle pick turned about the pellet axis from the top line (deg, signed; 0: the top line).
+  double turn_deg = 0;
+  // Pickable but not in this scan's batch: why it waits for the rescan (which batch pellet it
+  // touches or whose tool path passes near it). Empty otherwise.
+  std::string waits;
 };
 
 struct PickPlan {
@@ -66,6 +82,12 @@ std::vector<double> exposed_fractions(const PointCloud& cloud, const std::vector
 // only pellets that are free in the scan itself (no `after`).
 PickPlan plan_picks(const std::vector<Detection>& detections, const std::vector<double>& exposed,
                     const PickParams& params);
+
+// The detections that carrying detections[index] out along `approach` (params.tool_length_mm)
+// brings closer than params.clearance_mm, or closer at all to one nearer than that already: the
+// lift would press into them. The planner refuses such a pick until they are gone.
+std::vector<int> lift_hits(const std::vector<Detection>& detections, int index, const Eigen::Vector3d& approach,
+                           const PickParams& params);
 
 // Optional last word on a pick about to join the batch (e.g. no reachable release over the
 // tubes): a non-empty reason keeps it out, and out of `picks[..].pickable`.

@@ -18,6 +18,7 @@ struct Recorder : CellObserver {
   // Final states: when one is entered the run is shut down (unless on_event handled it).
   std::set<std::string> stop_at{"bin_empty", "nothing_pickable", "faulted", "tubes_full"};
   std::function<bool(const nlohmann::json&)> on_event_hook;  // true: handled, do not stop
+  std::function<void(int, const std::vector<Detection>&, const PickPlan&)> on_scan_hook;
   std::string last_state = "idle";
 
   void on_event(const CellEvent& e) override {
@@ -29,7 +30,10 @@ struct Recorder : CellObserver {
       if (stop_at.count(last_state) && controller) controller->command("shutdown");
     }
   }
-  void on_scan(int, const ScanData&, const std::vector<Detection>&, const PickPlan&) override { ++scans_seen; }
+  void on_scan(int index, const ScanData&, const std::vector<Detection>& detections, const PickPlan& plan) override {
+    ++scans_seen;
+    if (on_scan_hook) on_scan_hook(index, detections, plan);
+  }
 
   std::vector<nlohmann::json> of_kind(const std::string& kind) const {
     std::vector<nlohmann::json> out;

@@ -28,8 +28,12 @@ TEST_CASE("the default demo bin (30 pellets, seed 1) is emptied", "[cell][bins]"
 // picking.turned_after_batch: the default bin's first batches leave a wall-blocked pellet that no
 // batch pick comes near; it is picked from the same scan with the cup turned on its mantle, so the
 // rescan that would only show it again is not made. Same bin with the option off: more scans.
+// Both with picking.turned_in_plan off: with it the planner turns the cup for that pellet inside
+// the batch itself, and nothing is left for the recovery pick.
 TEST_CASE("a wall-blocked pellet the batch left untouched is picked from the same scan", "[cell][bins]") {
-  BinRun on(30, 1);
+  CellConfig on_config = sim_cell_config();
+  on_config.picking.turned_in_plan = false;
+  BinRun on(on_config, 30, 1);
   REQUIRE(on.config.picking.turned_after_batch);
   on.run();
   int after_batch = 0;
@@ -40,7 +44,7 @@ TEST_CASE("a wall-blocked pellet the batch left untouched is picked from the sam
   CHECK(on.devices.inserted_in_tubes() == 30);
   CHECK(on.controller.status().counters.failed_picks == 0);
 
-  CellConfig off_config = sim_cell_config();
+  CellConfig off_config = on_config;
   off_config.picking.turned_after_batch = false;
   BinRun off(off_config, 30, 1);
   off.run();
@@ -147,4 +151,28 @@ TEST_CASE("measure one bin given by CELL_BINS", "[.measure]") {
             << " scans " << s.counters.scans << " picks " << s.counters.picks_attempted << " failed "
             << s.counters.failed_picks << " in tubes " << run.devices.inserted_in_tubes() << " lost "
             << run.devices.world().lost_pellets().size() << " batches " << batches << "\n";
+}
+
+// Seeds 3 and 4 took 4 scans (7.5 picks per scan): pellets beside a batch pellet waited for a
+// rescan although they rest on the floor by themselves, a standing one beside a lying one counted
+// as lying on it, a neighbour over a top line blocked a pick the cup turned on the mantle takes.
+// Now 2 scans each, every pellet in a tube (world truth), and no pick pushed any pellet (the
+// world records every push; a pushed pellet is picked at a stale pose, seed 5 once released one
+// 1.05 mm off the tube axis into a jam).
+TEST_CASE("30-pellet seeds 3 and 4 are emptied in 2 scans without pushing a pellet", "[cell][bins]") {
+  for (std::uint64_t seed : {3, 4}) {
+    BinRun run(30, seed);
+    run.run();
+    INFO("seed " << seed << ", last cause " << run.controller.status().cause);
+    CHECK(run.devices.world().pile().pellets.empty());
+    CHECK(run.devices.inserted_in_tubes() == 30);
+    CHECK(run.controller.status().counters.scans == 2);
+    CHECK(run.devices.count(sim::WorldEventKind::nudged) == 0);
+  }
+  // Seed 5's cluster stays (nothing_pickable), but nothing is pushed on the way.
+  BinRun five(30, 5);
+  five.run();
+  CHECK(five.recorder.entered("nothing_pickable"));
+  CHECK(five.devices.count(sim::WorldEventKind::nudged) == 0);
+  CHECK(five.controller.status().counters.lost_at_tube == 0);
 }

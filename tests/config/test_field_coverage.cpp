@@ -109,6 +109,7 @@ struct Picking {
   std::vector<int> scan_passes;
   bool infer_empty;
   bool turned_after_batch;
+  bool turned_in_plan;
 };
 struct Daemon {
   std::string state_dir, socket, group, log_level;
