@@ -91,6 +91,12 @@ int run(const SimArgs& args) {
   }
   settings.truth_path = args.truth_path;
   settings.rsi_restart_ms = args.rsi_restart_ms;
+  // The robot's clock runs SCHED_FIFO where permitted, as a KR C4's does (and as the in-process
+  // cells of the tests run it): as an ordinary thread beside a loaded machine's builds it sent
+  // telegrams up to 100 ms late at load 6 (2.3 ms SCHED_FIFO) and, at load 20, once stayed
+  // silent past the daemon's 200 ms link loss, a fault the real robot does not cause
+  // (test_fault_rsi_silence; docs/testing.md).
+  settings.realtime_robot = true;
 
   SimCellServer server(std::move(settings));
   try {
@@ -112,6 +118,9 @@ int run(const SimArgs& args) {
                "profile), {} RSI sessions, {} faults applied",
                s.world_steps, s.step_overruns, s.profiles_captured, s.profiles_missed, s.profiles_gapped,
                s.capture_cpu_us_mean, s.rsi_sessions, s.faults_applied);
+  spdlog::info("pelletcell-sim: robot thread {}", server.robot_counters().realtime_scheduling
+                                                      ? "SCHED_FIFO"
+                                                      : "not SCHED_FIFO (not permitted): its telegrams may come late");
   return 0;
 }
 
