@@ -3,7 +3,7 @@ file(GLOB pelletctl_commands CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cmd_*
      ${CMAKE_CURRENT_SOURCE_DIR}/operator_*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/demo_*.cpp)
 add_library(pelletctl_args STATIC args.cpp)
 pelletcell_module(pelletctl_args)
-add_executable(pelletctl main.cpp ${pelletctl_commands})
+add_executable(pelletctl main.cpp calibrate_common.cpp ${pelletctl_commands})
 pelletcell_module(pelletctl)
 target_link_libraries(pelletctl PRIVATE pelletctl_args spdlog::spdlog core_common)
 # Link every module that exists; a command uses what it needs.

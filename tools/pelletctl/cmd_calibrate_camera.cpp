@@ -13,7 +13,6 @@
 #include <nlohmann/json.hpp>
 
 #include <filesystem>
-#include <fstream>
 #include <iomanip>
 #include <iostream>
 #include <cmath>
@@ -27,6 +26,7 @@
 #include "hal/camera/image_files.h"
 #include "sim_hal/calibration/camera_session_sim.h"
 #include "tools/pelletctl/args.h"
+#include "tools/pelletctl/calibrate_common.h"
 #include "tools/pelletctl/command.h"
 
 namespace pelletcell::cli {
@@ -34,27 +34,6 @@ namespace {
 
 namespace fs = std::filesystem;
 using json = nlohmann::json;
-
-std::string read_text(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw FileFormatError(path + ": cannot open");
-  std::ostringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
-
-void write_text(const std::string& path, const std::string& text) {
-  std::ofstream out(path, std::ios::binary);
-  if (!out || !(out << text) || !out.flush()) throw FileFormatError(path + ": cannot write");
-}
-
-std::string frame_yaml(const KukaFrame& f) {
-  std::ostringstream out;
-  out << std::fixed << std::setprecision(4) << "{x: " << f.x_mm << ", y: " << f.y_mm
-      << ", z: " << f.z_mm << ", " << std::setprecision(5) << "a: " << f.a_deg
-      << ", b: " << f.b_deg << ", c: " << f.c_deg << "}";
-  return out.str();
-}
 
 json frame_json(const KukaFrame& f) {
   return json{{"x", f.x_mm}, {"y", f.y_mm}, {"z", f.z_mm}, {"a", f.a_deg}, {"b", f.b_deg}, {"c", f.c_deg}};
@@ -261,12 +240,7 @@ int run(std::span<const std::string> raw) {
                   {"--input", "-o", "--report", "--min-views", "--max-rms", "--simulate", "--config",
                    "--views", "--seed", "--noise", "--corners-noise"},
                   {"--json"});
-  if (!args.positional().empty()) throw UsageError("unexpected argument " + args.positional()[0]);
-  if (args.has("--simulate")) {
-    if (args.has("--input") || args.has("-o"))
-      throw UsageError("--simulate writes a session; run again with --input to calibrate");
-    return simulate(args);
-  }
+  if (is_simulate_form(args)) return simulate(args);
   if (args.has("--config") || args.has("--views") || args.has("--seed") || args.has("--noise") ||
       args.has("--corners-noise"))
     throw UsageError("--config, --views, --seed, --noise, --corners-noise belong to --simulate");

@@ -9,7 +9,6 @@
 // result as a scanner.T_flange_sensor block to paste into the cell file; --holdout N leaves every
 // N-th station out of the fit and reports how well the fit predicts it. The second form writes a
 // session file from the simulated sphere with a true mount offset from the nominal one.
-#include <fstream>
 #include <iomanip>
 #include <iostream>
 #include <sstream>
@@ -20,31 +19,11 @@
 #include "core/config/config_loader.h"
 #include "sim_hal/calibration/sphere_session_sim.h"
 #include "tools/pelletctl/args.h"
+#include "tools/pelletctl/calibrate_common.h"
 #include "tools/pelletctl/command.h"
 
 namespace pelletcell::cli {
 namespace {
-
-std::string read_file(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw FileFormatError(path + ": cannot open");
-  std::ostringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
-
-void write_file(const std::string& path, const std::string& text) {
-  std::ofstream out(path, std::ios::binary);
-  if (!out || !(out << text) || !out.flush()) throw FileFormatError(path + ": cannot write");
-}
-
-std::string frame_yaml(const KukaFrame& f) {
-  std::ostringstream out;
-  out << std::fixed << std::setprecision(4) << "{x: " << f.x_mm << ", y: " << f.y_mm
-      << ", z: " << f.z_mm << ", " << std::setprecision(5) << "a: " << f.a_deg
-      << ", b: " << f.b_deg << ", c: " << f.c_deg << "}";
-  return out.str();
-}
 
 std::string mount_yaml(const SphereCalibrationResult& r, const std::string& input,
                        const std::optional<SpherePredictionCheck>& held) {
@@ -92,7 +71,7 @@ int simulate(const Args& args) {
   s.true_T_flange_sensor = truth;
   s.profiles = sim.profiles;
   s.station_of_profile = sim.station_of_profile;
-  write_file(path, format_sphere_session(s));
+  write_text(path, format_sphere_session(s));
   std::cout << "wrote " << path << ": " << sim.stations << " stations, " << sim.profiles.size()
             << " profiles, noise " << spec.noise_sigma_mm << " mm, true mount "
             << frame_yaml(truth) << " (nominal " << frame_yaml(nominal) << ")\n";
@@ -102,7 +81,7 @@ int simulate(const Args& args) {
 int calibrate(const Args& args) {
   const std::string input = args.require("--input");
   const std::string output = args.require("-o");
-  SphereSession s = parse_sphere_session(read_file(input), input);
+  SphereSession s = parse_sphere_session(read_text(input), input);
   SphereCalibrationOptions o;
   o.sphere_radius_mm = args.get_double("--radius", s.sphere_radius_mm);
   if (const auto cfg = args.get("--config")) {
@@ -122,7 +101,7 @@ int calibrate(const Args& args) {
   const SphereCalibrationResult r = calibrate_scanner_sphere(fit, o);
   std::optional<SpherePredictionCheck> check;
   if (!held.empty()) check = check_sphere_prediction(r, held, o.sphere_radius_mm);
-  write_file(output, mount_yaml(r, input, check));
+  write_text(output, mount_yaml(r, input, check));
 
   std::cout << std::fixed << std::setprecision(5);
   std::optional<std::pair<double, double>> truth_error;
@@ -165,12 +144,7 @@ int run(std::span<const std::string> raw) {
                    "--noise", "--offset-mm", "--offset-deg", "--stations-per-ring",
                    "--robot-error-mm", "--robot-error-deg"},
                   {"--json"});
-  if (!args.positional().empty()) throw UsageError("unexpected argument " + args.positional()[0]);
-  if (args.has("--simulate")) {
-    if (args.has("--input") || args.has("-o"))
-      throw UsageError("--simulate writes a session; run again with --input to calibrate");
-    return simulate(args);
-  }
+  if (is_simulate_form(args)) return simulate(args);
   return calibrate(args);
 }
 

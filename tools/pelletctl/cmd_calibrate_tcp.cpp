@@ -12,7 +12,6 @@
 // touch and robot pose errors as given.
 #include <nlohmann/json.hpp>
 
-#include <fstream>
 #include <iomanip>
 #include <iostream>
 #include <sstream>
@@ -23,33 +22,13 @@
 #include "core/config/config_loader.h"
 #include "sim_hal/calibration/tcp_session_sim.h"
 #include "tools/pelletctl/args.h"
+#include "tools/pelletctl/calibrate_common.h"
 #include "tools/pelletctl/command.h"
 
 namespace pelletcell::cli {
 namespace {
 
 using json = nlohmann::json;
-
-std::string read_text(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw FileFormatError(path + ": cannot open");
-  std::ostringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
-
-void write_text(const std::string& path, const std::string& text) {
-  std::ofstream out(path, std::ios::binary);
-  if (!out || !(out << text) || !out.flush()) throw FileFormatError(path + ": cannot write");
-}
-
-std::string frame_yaml(const KukaFrame& f) {
-  std::ostringstream out;
-  out << std::fixed << std::setprecision(4) << "{x: " << f.x_mm << ", y: " << f.y_mm
-      << ", z: " << f.z_mm << ", " << std::setprecision(5) << "a: " << f.a_deg
-      << ", b: " << f.b_deg << ", c: " << f.c_deg << "}";
-  return out.str();
-}
 
 int simulate(const Args& args) {
   const std::string path = *args.get("--simulate");
@@ -166,12 +145,7 @@ int run(std::span<const std::string> raw) {
                    "--seed", "--poses", "--tilt-deg", "--touch-error-mm", "--robot-error-mm",
                    "--robot-error-deg", "--offset-mm"},
                   {"--json"});
-  if (!args.positional().empty()) throw UsageError("unexpected argument " + args.positional()[0]);
-  if (args.has("--simulate")) {
-    if (args.has("--input") || args.has("-o"))
-      throw UsageError("--simulate writes a session; run again with --input to calibrate");
-    return simulate(args);
-  }
+  if (is_simulate_form(args)) return simulate(args);
   for (const char* f : {"--seed", "--poses", "--tilt-deg", "--touch-error-mm", "--robot-error-mm",
                         "--robot-error-deg", "--offset-mm"})
     if (args.has(f)) throw UsageError(std::string(f) + " belongs to --simulate");
