@@ -4,50 +4,23 @@
 
 #include <yaml-cpp/yaml.h>
 
-#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <string>
-#include <sys/wait.h>
 
 #include "core/calibration/sphere_session_json.h"
 #include "core/geometry/kuka.h"
+#include "tests/calibration/calibrate_cli_support.h"
 
 using namespace pelletcell;
+using namespace calibrate_cli;
 
 namespace {
 
-const std::string kPelletctl = std::string(PELLETCELL_BINARY_DIR) + "/tools/pelletctl/pelletctl";
+RunResult run(const std::string& args) { return run_pelletctl("calibrate-scanner", args); }
 
-struct RunResult {
-  int exit_code = -1;
-  std::string out;
-};
-
-RunResult run(const std::string& args) {
-  const std::string cmd = kPelletctl + " calibrate-scanner " + args + " 2>/dev/null";
-  RunResult r;
-  FILE* pipe = popen(cmd.c_str(), "r");
-  REQUIRE(pipe != nullptr);
-  char buf[4096];
-  std::size_t n;
-  while ((n = fread(buf, 1, sizeof buf, pipe)) > 0) r.out.append(buf, n);
-  const int status = pclose(pipe);
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
-}
-
-std::filesystem::path temp_dir() {
-  const auto dir = std::filesystem::path(PELLETCELL_BINARY_DIR) / "tests" / "calibration" / "cli_tmp";
-  std::filesystem::create_directories(dir);
-  return dir;
-}
-
-std::string read(const std::filesystem::path& p) {
-  std::ifstream in(p);
-  return std::string(std::istreambuf_iterator<char>(in), {});
-}
+std::filesystem::path temp_dir() { return calibration_temp_dir("cli_tmp", false); }
 
 }  // namespace
 

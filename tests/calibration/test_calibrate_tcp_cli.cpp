@@ -6,52 +6,24 @@
 
 #include <yaml-cpp/yaml.h>
 
-#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <string>
-#include <sys/wait.h>
 
 #include "core/calibration/tcp_session_json.h"
 #include "core/geometry/kuka.h"
+#include "tests/calibration/calibrate_cli_support.h"
 
 using namespace pelletcell;
+using namespace calibrate_cli;
 namespace fs = std::filesystem;
 
 namespace {
 
-const std::string kPelletctl = std::string(PELLETCELL_BINARY_DIR) + "/tools/pelletctl/pelletctl";
-const std::string kConfig = std::string(PELLETCELL_SOURCE_DIR) + "/config/sim-cell.yaml";
+RunResult run(const std::string& args) { return run_pelletctl("calibrate-tcp", args); }
 
-struct RunResult {
-  int exit_code = -1;
-  std::string out;
-};
-
-RunResult run(const std::string& args) {
-  const std::string cmd = kPelletctl + " calibrate-tcp " + args + " 2>/dev/null";
-  RunResult r;
-  FILE* pipe = popen(cmd.c_str(), "r");
-  REQUIRE(pipe != nullptr);
-  char buf[4096];
-  std::size_t n;
-  while ((n = fread(buf, 1, sizeof buf, pipe)) > 0) r.out.append(buf, n);
-  const int status = pclose(pipe);
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
-}
-
-fs::path temp_dir() {
-  const auto dir = fs::path(PELLETCELL_BINARY_DIR) / "tests" / "calibration" / "tcp_cli_tmp";
-  fs::create_directories(dir);
-  return dir;
-}
-
-std::string read(const fs::path& p) {
-  std::ifstream in(p);
-  return std::string(std::istreambuf_iterator<char>(in), {});
-}
+fs::path temp_dir() { return calibration_temp_dir("tcp_cli_tmp", false); }
 
 }  // namespace
 
