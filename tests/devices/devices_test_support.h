@@ -2,7 +2,15 @@
 // Shared set-up: the cell of config/sim-cell.yaml, an RsiMotion on an ephemeral port with the
 // simulated robot sending to it, and polling helpers (generous deadlines; assertions are on the
 // state reached, never on the time taken).
+#include <catch2/catch.hpp>
+
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
 #include <chrono>
+#include <cstdint>
 #include <memory>
 #include <thread>
 
@@ -18,6 +26,20 @@ using namespace pelletcell;
 using namespace pelletcell::devices;
 
 inline CellConfig sim_cell() { return load_cell_config(PELLETCELL_SOURCE_DIR "/config/sim-cell.yaml"); }
+
+// A loopback port nobody listens on, from the kernel (SOCK_DGRAM or SOCK_STREAM): a port a
+// device must be given before its peer starts, or a dead link.
+inline std::uint16_t free_port(int type) {
+  const int fd = ::socket(AF_INET, type, 0);
+  sockaddr_in address{};
+  address.sin_family = AF_INET;
+  address.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  REQUIRE(::bind(fd, reinterpret_cast<sockaddr*>(&address), sizeof(address)) == 0);
+  socklen_t length = sizeof(address);
+  ::getsockname(fd, reinterpret_cast<sockaddr*>(&address), &length);
+  ::close(fd);
+  return ntohs(address.sin_port);
+}
 
 template <typename Predicate>
 bool wait_until(Predicate&& predicate, double timeout_s = 5.0) {

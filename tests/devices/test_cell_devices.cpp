@@ -23,20 +23,6 @@ using namespace devices_test;
 
 namespace {
 
-// A port nobody listens on, from the kernel. The robot is the client on the RSI link, so the
-// daemon's UDP port must be known before either starts; an unused TCP port is a dead scanner.
-std::uint16_t free_port(int type) {
-  const int fd = ::socket(AF_INET, type, 0);
-  sockaddr_in address{};
-  address.sin_family = AF_INET;
-  address.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  REQUIRE(::bind(fd, reinterpret_cast<sockaddr*>(&address), sizeof(address)) == 0);
-  socklen_t length = sizeof(address);
-  ::getsockname(fd, reinterpret_cast<sockaddr*>(&address), &length);
-  ::close(fd);
-  return ntohs(address.sin_port);
-}
-
 struct KnownPellet {
   Eigen::Vector3d center;
   Eigen::Vector3d axis;

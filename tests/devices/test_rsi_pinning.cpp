@@ -21,25 +21,13 @@ using namespace devices_test;
 
 namespace {
 
-// A TCP port nobody listens on: the gripper and scanner links stay down, which the RSI link
-// does not care about.
-std::uint16_t dead_tcp_port() {
-  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
-  sockaddr_in address{};
-  address.sin_family = AF_INET;
-  address.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  REQUIRE(::bind(fd, reinterpret_cast<sockaddr*>(&address), sizeof(address)) == 0);
-  socklen_t length = sizeof(address);
-  ::getsockname(fd, reinterpret_cast<sockaddr*>(&address), &length);
-  ::close(fd);
-  return ntohs(address.sin_port);
-}
-
 struct DaemonRsi {
   explicit DaemonRsi(const std::string& cell_text) : cell(parse_cell_config(cell_text, "sim-cell.yaml")) {
     cell.robot.rsi_port = 0;  // ephemeral (rsi_port() tells which)
-    cell.gripper.port = dead_tcp_port();
-    cell.scanner.port = dead_tcp_port();
+    // Ports nobody listens on: the gripper and scanner links stay down, which the RSI link does
+    // not care about.
+    cell.gripper.port = free_port(SOCK_STREAM);
+    cell.scanner.port = free_port(SOCK_STREAM);
     devices = make_cell_devices(cell, DevicesOptions{});
     robot = std::make_unique<sim::SimRobot>(sim_robot_config(cell.robot, devices->rsi_port()));
     robot->start();
