@@ -242,6 +242,13 @@ class AravisCameraSource final : public CameraSource {
       error = what + ": " + take(gerror);
       return true;
     };
+    // A connection dropped after a timeout leaves the camera acquiring (no AcquisitionStop went
+    // to a camera that may be gone), and so may another host that lost it. A camera that still
+    // acquires keeps sending to the stream channel it started with, so the stream set up below
+    // would never see a frame: stop it first. Aravis's fake camera does exactly that (measured:
+    // 1 in 4 reconnects after a timeout got no frame). Its error is not ours to report.
+    arv_camera_stop_acquisition(camera_, &gerror);
+    g_clear_error(&gerror);
     // Mono8 is what CameraFrame holds; Mono16 (top byte kept) when the camera has no Mono8.
     if (arv_camera_is_enumeration_entry_available(camera_, "PixelFormat", "Mono8", nullptr)) {
       pixel_format_ = ARV_PIXEL_FORMAT_MONO_8;

@@ -211,6 +211,12 @@ class AravisLltSource final : public LltProfileSource {
               "'; LltSettings::expected_vendor empty skips this check)";
       return false;
     }
+    // A sensor left acquiring (a connection that ended on a lost control channel sends no
+    // AcquisitionStop; another host may have lost it) keeps streaming to its old destination
+    // and the stream set up below would see nothing: stop it before configuring. Its error is
+    // not ours to report (a sensor that is not acquiring may refuse the command).
+    arv_camera_stop_acquisition(camera_, &gerror);
+    g_clear_error(&gerror);
     if (!write_configuration(error)) return false;
     const guint payload = arv_camera_get_payload(camera_, &gerror);
     if (gerror != nullptr || payload == 0) {

@@ -214,6 +214,26 @@ TEST_CASE("aravis source: frames not in the format that was set are counted bad;
   CHECK(mono8_mismatches(frame, 2000) == 0);
 }
 
+TEST_CASE("aravis source: a camera left acquiring by a connection that ended is stopped before it is set up",
+          "[camera][aravis][integration]") {
+  // What a grab that timed out leaves behind (no AcquisitionStop to a camera that may be gone),
+  // or another host that lost the camera: acquisition on, the stream channel closed (port 0).
+  // Aravis's fake camera then streams to port 0 and keeps that destination until it sees
+  // AcquisitionStop or loses its controller; a driver that only starts acquisition again
+  // would wait for frames that go nowhere.
+  FakeGigECamera fake;
+  arv_fake_camera_set_control_channel_privilege(fake.registers(), 2);
+  REQUIRE(arv_fake_camera_write_register(fake.registers(), ARV_FAKE_CAMERA_REGISTER_ACQUISITION, 1));
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));  // the fake's thread wakes every 100 ms
+  auto source = make_camera_source(aravis_settings("127.0.0.1"));
+  source->activate();
+  REQUIRE(source->status().state == CameraState::connected);
+  const CameraFrame frame = source->grab(2000);
+  CHECK(mono8_mismatches(frame, 2000) == 0);
+  CHECK(fake_register(fake, ARV_FAKE_CAMERA_REGISTER_ACQUISITION) == 1);
+  CHECK(source->status().timeouts == 0);
+}
+
 TEST_CASE("aravis source: a camera that stops answering loses the control channel during a long grab",
           "[camera][aravis][integration]") {
   FakeGigECamera fake;
