@@ -1,6 +1,7 @@
 # sim_cell_server: the simulated cell process as a library (world stepping, robot loop program,
 # Modbus and scanner servers, faults, truth) and the pelletcell-sim executable.
-add_library(sim_cell_server STATIC fault_script.cpp cell_stepper.cpp cell_server.cpp sim_args.cpp)
+add_library(sim_cell_server STATIC fault_script.cpp cell_stepper.cpp cell_server.cpp world_threads.cpp supervisor.cpp
+  sim_args.cpp)
 pelletcell_module(sim_cell_server)
 target_link_libraries(sim_cell_server PUBLIC sim_cell sim_robot hal_kuka_rsi sim_modbus sim_scanner sim_world core_config
   core_geometry core_common Threads::Threads
