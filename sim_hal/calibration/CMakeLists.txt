@@ -1,6 +1,6 @@
 # sim_calibration: simulated calibration targets and sessions (a sphere seen by the scanner model).
 add_library(sim_calibration STATIC sphere_scan_sim.cpp sphere_session_sim.cpp tcp_session_sim.cpp
-  camera_laser_sim.cpp)
+  camera_laser_sim.cpp camera_laser_session_sim.cpp)
 pelletcell_module(sim_calibration)
 target_link_libraries(sim_calibration PUBLIC sim_scanner core_calibration core_scan core_geometry
   core_config core_common Eigen3::Eigen)

@@ -55,6 +55,7 @@ std::vector<SimulatedLaserBoardView> simulate_laser_board_views(const Eigen::Iso
                         Eigen::AngleAxisd(deg_to_rad(plan.plane_error_deg) * w.norm(), w.normalized()).toRotationMatrix();
     }
     T_meas.translation() += plan.plane_error_mm * g(rng) * T_meas.linear().col(2);
+    v.T_A_board_measured = T_meas;
     board_plane(T_meas, v.view.n_A, v.view.d_A_mm);
     out.push_back(std::move(v));
   }

@@ -26,6 +26,9 @@ struct LaserBoardPlan {
 
 struct SimulatedLaserBoardView {
   Eigen::Isometry3d T_A_board = Eigen::Isometry3d::Identity();  // true board pose
+  // The board pose as the camera measured it (its plane is view's); equal to T_A_board without
+  // a plane error.
+  Eigen::Isometry3d T_A_board_measured = Eigen::Isometry3d::Identity();
   LaserPlaneView view;                                          // plane as measured + points
 };
 

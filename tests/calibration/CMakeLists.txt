@@ -1,6 +1,6 @@
 pelletcell_test(NAME test_calibration LABEL unit
   SOURCES test_sphere_solver.cpp test_sphere_sim.cpp test_sphere_sim_calibration.cpp
-    test_sphere_session_json.cpp test_tcp_pivot.cpp test_camera_laser.cpp
+    test_sphere_session_json.cpp test_tcp_pivot.cpp test_camera_laser.cpp test_camera_laser_session.cpp
   LIBS core_calibration sim_calibration)
 # Runs the built pelletctl: the calibrate-scanner command-line contract.
 pelletcell_test(NAME test_calibrate_cli LABEL integration
@@ -26,4 +26,11 @@ pelletcell_test(NAME test_calibrate_tcp_cli LABEL integration
   LIBS core_calibration core_geometry yaml-cpp nlohmann_json::nlohmann_json)
 if(TARGET pelletctl)
   add_dependencies(test_calibrate_tcp_cli pelletctl)
+endif()
+# Runs the built pelletctl: the calibrate-camera-laser command-line contract on simulated sessions.
+pelletcell_test(NAME test_calibrate_camera_laser_cli LABEL integration
+  SOURCES test_calibrate_camera_laser_cli.cpp
+  LIBS core_calibration core_geometry yaml-cpp nlohmann_json::nlohmann_json)
+if(TARGET pelletctl)
+  add_dependencies(test_calibrate_camera_laser_cli pelletctl)
 endif()
