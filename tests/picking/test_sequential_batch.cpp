@@ -5,49 +5,15 @@
 
 #include <algorithm>
 #include <cmath>
-#include <numbers>
 
 #include "core/geometry/cylinder_surface.h"
 #include "core/picking/pick_planner.h"
+#include "planner_scene.h"
 
 using namespace pelletcell;
+using namespace planner_scene;
 
 namespace {
-
-PickParams params() {
-  PickParams p;
-  p.pellet.diameter_mm = 12, p.pellet.length_mm = 16;
-  p.bin.x_min_mm = 0, p.bin.x_max_mm = 100, p.bin.y_min_mm = 0, p.bin.y_max_mm = 80;
-  p.bin.floor_z_mm = 0, p.bin.wall_height_mm = 50;
-  p.cup_diameter_mm = 8;
-  p.cup_max_tilt_deg = 30;
-  return p;
-}
-
-Detection pellet(double x, double y, double tilt_deg, double azimuth_deg = 0, double z = -1) {
-  Detection d;
-  const double t = tilt_deg * std::numbers::pi / 180, a = azimuth_deg * std::numbers::pi / 180;
-  d.pose.axis = canonical_axis({std::sin(t) * std::cos(a), std::sin(t) * std::sin(a), std::cos(t)});
-  d.pose.center_mm = {x, y, 0};
-  d.pose.center_mm.z() = z >= 0 ? z : half_extents(d.pose).z();
-  d.cls = classify_tilt(tilt_deg);
-  return d;
-}
-
-// What a scanner straight above would measure: the highest surface at every 0.2 mm, floor included.
-PointCloud scan_of(const std::vector<Detection>& pellets) {
-  PointCloud cloud;
-  for (double y = 0.1; y < 80; y += 0.2)
-    for (double x = 0.1; x < 100; x += 0.2) {
-      double z = 0;
-      for (const auto& d : pellets)
-        if (const auto hit = top_hit(d.pose, x, y)) z = std::max(z, hit->z);
-      cloud.points_base_mm.emplace_back(static_cast<float>(x), static_cast<float>(y), static_cast<float>(z));
-    }
-  return cloud;
-}
-
-bool in_batch(const PickPlan& plan, int i) { return std::count(plan.batch.begin(), plan.batch.end(), i) == 1; }
 
 std::ptrdiff_t position(const PickPlan& plan, int i) {
   return std::find(plan.batch.begin(), plan.batch.end(), i) - plan.batch.begin();
