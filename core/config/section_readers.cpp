@@ -35,6 +35,16 @@ namespace {
 
 constexpr long long kMaxModbusAddress = 65535;
 
+// The horizontal extent of a box in base coordinates (the bin, the robot's workspace).
+template <class Box>
+void read_xy_extent(MapReader& section, Box& out) {
+  const auto coordinate = closed(-kMaxCoordinateMm, kMaxCoordinateMm);
+  out.x_min_mm = section.number("x_min", coordinate);
+  out.x_max_mm = section.number("x_max", coordinate);
+  out.y_min_mm = section.number("y_min", coordinate);
+  out.y_max_mm = section.number("y_max", coordinate);
+}
+
 PelletSpec read_pellet(MapReader& root) {
   MapReader section = root.map("pellet", {"diameter", "length"});
   PelletSpec out;
@@ -48,10 +58,7 @@ BinSpec read_bin(MapReader& root) {
       "bin", {"x_min", "x_max", "y_min", "y_max", "floor_z", "wall_height", "floor_removal"});
   const auto coordinate = closed(-kMaxCoordinateMm, kMaxCoordinateMm);
   BinSpec out;
-  out.x_min_mm = section.number("x_min", coordinate);
-  out.x_max_mm = section.number("x_max", coordinate);
-  out.y_min_mm = section.number("y_min", coordinate);
-  out.y_max_mm = section.number("y_max", coordinate);
+  read_xy_extent(section, out);
   out.floor_z_mm = section.number("floor_z", coordinate);
   out.wall_height_mm = section.number("wall_height", positive_up_to(2000));
   out.floor_removal_mm = section.number("floor_removal", closed(0, 10));
@@ -74,10 +81,7 @@ WorkspaceBox read_workspace(MapReader& robot) {
       robot.map("workspace", {"x_min", "x_max", "y_min", "y_max", "z_min", "z_max"});
   const auto coordinate = closed(-kMaxCoordinateMm, kMaxCoordinateMm);
   WorkspaceBox out;
-  out.x_min_mm = section.number("x_min", coordinate);
-  out.x_max_mm = section.number("x_max", coordinate);
-  out.y_min_mm = section.number("y_min", coordinate);
-  out.y_max_mm = section.number("y_max", coordinate);
+  read_xy_extent(section, out);
   out.z_min_mm = section.number("z_min", coordinate);
   out.z_max_mm = section.number("z_max", coordinate);
   return out;
