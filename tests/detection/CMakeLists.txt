@@ -10,5 +10,5 @@ if(TARGET pelletctl)
 endif()
 # The model on clouds from the simulator's scanner model, sweep and scan assembly.
 pelletcell_test(NAME test_detection_sim LABEL unit
-  SOURCES test_model_sim_scan.cpp
+  SOURCES test_model_sim_scan.cpp test_end_to_end_pairs.cpp
   LIBS core_detection_model core_detection_common core_detection core_config core_scan sim_scan)

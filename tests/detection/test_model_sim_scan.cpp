@@ -156,20 +156,25 @@ TEST_CASE("model on scanner-model clouds: the scan view tells a wall shadow from
   }
 }
 
-TEST_CASE("model on scanner-model clouds: a mantle run longer than a pellet is placed by a guess", "[model][sim]") {
-  // Two lying pellets end to end along one line: the window of one length with the most points
-  // on the cylinder is usually right, but nothing in the data proves where one pellet ends.
+TEST_CASE("model on scanner-model clouds: a mantle run longer than a pellet, one end in the wall's shadow",
+          "[model][sim]") {
+  // Two lying pellets end to end along one line, the far end of the pair in the x_min wall's
+  // detector shadow: the shared run's ends are not both free, so where one pellet ends is not in
+  // the data (pairs with both ends free: test_end_to_end_pairs.cpp). The pellet outside the
+  // shadow is found; it may be a guess, but a position claimed as observed must be right and a
+  // stretch claimed as its own must lie on it.
   const BinSpec& bin = sim_cell().bin;
-  const std::vector<Cylinder> truth = {on_floor(484, 0, 90, 0, bin), on_floor(500.05, 0, 90, 0, bin)};
-  const auto dets = make_model_detector()->detect(scan(truth, 100), detection_params(bin));
-  for (const auto& t : truth) {
-    const int k = nearest(dets, t);
+  for (double x : {452.0, 456.0}) {
+    INFO("x " << x);
+    const Cylinder shadowed = on_floor(x, 0, 90, 0, bin), outside = on_floor(x + 16.05, 0, 90, 0, bin);
+    const auto dets = make_model_detector()->detect(scan({shadowed, outside}, 250), detection_params(bin));
+    const int k = nearest(dets, outside);
     REQUIRE(k >= 0);
-    CHECK((dets[static_cast<std::size_t>(k)].pose.center_mm - t.center_mm).norm() < 0.15);
-    CHECK_FALSE(dets[static_cast<std::size_t>(k)].axial_position_observed);
-    // The run goes on into the neighbour: no stretch is claimed as this pellet's own.
-    CHECK(dets[static_cast<std::size_t>(k)].observed_run_lo_mm == 0);
-    CHECK(dets[static_cast<std::size_t>(k)].observed_run_hi_mm == 0);
+    const Detection& d = dets[static_cast<std::size_t>(k)];
+    CHECK((d.pose.center_mm - outside.center_mm).norm() < 0.15);
+    if (d.axial_position_observed) CHECK((d.pose.center_mm - outside.center_mm).norm() < 0.3);
+    for (double t : {d.observed_run_lo_mm, d.observed_run_hi_mm})
+      CHECK(std::abs((d.pose.center_mm + t * d.pose.axis - outside.center_mm).dot(outside.axis)) <= 8.3);
   }
 }
 

@@ -5,6 +5,7 @@
 #include <array>
 #include <cmath>
 #include <numbers>
+#include <optional>
 #include <vector>
 
 #include "core/detection/common/scan_view.h"
@@ -202,13 +203,16 @@ struct MantleRun {
   double extent() const { return t_hi - t_lo; }
 };
 
-MantleRun mantle_run(const HeightGrid& grid, const Cylinder& cyl, double min_up) {
+// `reach`: how far from the centre along the axis cells count (0: 0.75 L + 2 mm, a pellet and a
+// half of mantle around it).
+MantleRun mantle_run(const HeightGrid& grid, const Cylinder& cyl, double min_up, double reach = 0) {
   MantleRun run;
   const double R = cyl.radius_mm, L = cyl.length_mm;
+  if (reach <= 0) reach = 0.75 * L + 2;
   const Eigen::Vector3d a = cyl.axis;
   const Eigen::Vector3d up = up_perpendicular(a);
   Cylinder longer = cyl;
-  longer.length_mm = 1.5 * L + 4;
+  longer.length_mm = 2 * reach;
   const Eigen::Vector3d h = half_extents(longer);
   const CellBox b = box_around(grid, cyl.center_mm, h.x(), h.y());
   auto& ts = run.ts;
@@ -220,7 +224,7 @@ MantleRun mantle_run(const HeightGrid& grid, const Cylinder& cyl, double min_up)
       const double t = d.dot(a);
       const Eigen::Vector3d radial = d - t * a;
       const double r = radial.norm();
-      if (std::abs(r - R) > 0.35 || std::abs(t) > 0.75 * L + 2) continue;
+      if (std::abs(r - R) > 0.35 || std::abs(t) > reach) continue;
       if (radial.z() < 0 || radial.dot(up) < min_up * r) continue;
       ts.emplace_back(t, i);
     }
@@ -242,18 +246,18 @@ MantleRun mantle_run(const HeightGrid& grid, const Cylinder& cyl, double min_up)
   run.last = best_first + best_count - 1;
   double t_lo = ts[run.first].first, t_hi = ts[run.last].first;
   // The extreme raw points are closer to the true ends than the cell means.
-  const double reach = 1.5 * grid.cell_mm();
+  const double end_cells = 1.5 * grid.cell_mm();
   for (std::size_t k = run.first; k <= run.last; ++k) {
     const auto [t_cell, i] = ts[k];
-    if (t_cell > t_lo + reach && t_cell < t_hi - reach) continue;
+    if (t_cell > t_lo + end_cells && t_cell < t_hi - end_cells) continue;
     for (const auto& pf : grid.samples(i)) {
       const Eigen::Vector3d d = pf.cast<double>() - cyl.center_mm;
       const double t = d.dot(a);
       const Eigen::Vector3d radial = d - t * a;
       const double r = radial.norm();
       if (std::abs(r - R) > 0.3 || (min_up > 0 && radial.dot(up) < min_up * r)) continue;
-      if (t_cell <= t_lo + reach) t_lo = std::min(t_lo, t);
-      if (t_cell >= t_hi - reach) t_hi = std::max(t_hi, t);
+      if (t_cell <= t_lo + end_cells) t_lo = std::min(t_lo, t);
+      if (t_cell >= t_hi - end_cells) t_hi = std::max(t_hi, t);
     }
   }
   run.t_lo = t_lo;
@@ -265,6 +269,52 @@ MantleRun mantle_run(const HeightGrid& grid, const Cylinder& cyl, double min_up)
 // Points of the upper mantle within this angle of the top line: the band where a neighbour's
 // surface rarely meets this cylinder's (see place_along_axis).
 constexpr double kTopBandDeg = 35.0;
+// A pellet end to end with this one but offset across by s (a few mm) meets its extended
+// cylinder at asin(s / 2R) from the top, inside the 35 deg band (24 deg at s = 4.9 mm, seed 5's
+// pair): the band about the top line itself (15 deg, ~1.5 mm either side for R = 6, still 3+
+// cells across) leaves it out down to s = 2 R sin 15 deg = 3.1 mm.
+constexpr double kTopLineDeg = 15.0;
+
+// Two pellets end to end on one line (touching, or a gap the run bridges) continue each other's
+// mantle through the top line: no band tells them apart, but the run they share says where they
+// are. Two pellets of length L span 2 L plus the gap; when the whole run is that long (-0.6 mm:
+// the outermost samples lie a little inside the ends; + the widest gap a run bridges) and both
+// of its ends are free, one pellet lies at each end, L long from it, whatever the gap. The
+// pellet takes the end nearest its window, if its own top line runs over that whole length (a
+// neighbour's surface meeting the extended cylinder does so off the top). Three or more in a
+// row, a shadowed or occluded end, or pellets at an angle (the run leaves the cylinder) stay
+// guesses. Returns the centre along the axis, or nothing.
+std::optional<double> end_to_end_slot(const HeightGrid& grid, const Cylinder& cyl, const ModelParams& params,
+                                      double t_window) {
+  const double L = cyl.length_mm;
+  const double reach = 1.5 * L + 2;  // the neighbour's far end, from anywhere on this pellet
+  const MantleRun full = mantle_run(grid, cyl, 0.0, reach);
+  if (!full.valid || t_window < full.t_lo || t_window > full.t_hi) return std::nullopt;
+  const double bridged_gap = std::max(1.5, 3 * grid.cell_mm());  // as mantle_run's max_gap
+  if (full.extent() < 2 * L - 0.6 || full.extent() > 2 * L + bridged_gap) return std::nullopt;
+  if (end_evidence(grid, cyl, full.t_lo, -1, params) != EndEvidence::free ||
+      end_evidence(grid, cyl, full.t_hi, +1, params) != EndEvidence::free)
+    return std::nullopt;
+  const double lo_slot = full.t_lo + 0.5 * L, hi_slot = full.t_hi - 0.5 * L;
+  const double slot = std::abs(t_window - lo_slot) <= std::abs(t_window - hi_slot) ? lo_slot : hi_slot;
+  const MantleRun line = mantle_run(grid, cyl, std::cos(kTopLineDeg * kPiHere / 180.0), reach);
+  if (!line.valid) return std::nullopt;
+  const double from = slot - 0.5 * L + 0.6, to = slot + 0.5 * L - 0.6;
+  double last = -1e300;
+  bool started = false;
+  for (const auto& [t, cell] : line.ts) {
+    if (t < from - bridged_gap || t > to + bridged_gap) continue;
+    if (!started) {
+      if (t > from) return std::nullopt;
+      started = true;
+    } else if (t - last > bridged_gap) {
+      return std::nullopt;
+    }
+    last = t;
+  }
+  if (!started || last < to) return std::nullopt;
+  return slot;
+}
 
 void place_along_axis(const HeightGrid& grid, Cylinder& cyl, const ModelParams& params, AxialPlacement& placement) {
   const double L = cyl.length_mm;
@@ -281,8 +331,13 @@ void place_along_axis(const HeightGrid& grid, Cylinder& cyl, const ModelParams& 
     // pellet long (+1 / -0.6 mm: the whole pellet seen). Shorter, it proves nothing more than the
     // long run did (a short band run placed from one end was 1.7 mm off). A collinear neighbour
     // continues the band too and stays a guess.
-    MantleRun top = mantle_run(grid, cyl, std::cos(kTopBandDeg * kPiHere / 180.0));
-    if (top.valid && top.extent() <= L + 1.0 && top.extent() >= L - 0.6) run = std::move(top);
+    for (double band_deg : {kTopBandDeg, kTopLineDeg}) {
+      MantleRun top = mantle_run(grid, cyl, std::cos(band_deg * kPiHere / 180.0));
+      if (top.valid && top.extent() <= L + 1.0 && top.extent() >= L - 0.6) {
+        run = std::move(top);
+        break;
+      }
+    }
   }
   const auto& ts = run.ts;
   const std::size_t best_first = run.first, best_last = run.last;
@@ -297,9 +352,22 @@ void place_along_axis(const HeightGrid& grid, Cylinder& cyl, const ModelParams& 
   auto strength = [](EndEvidence e) { return e == EndEvidence::free ? 2 : e == EndEvidence::unknown ? 1 : 0; };
   if (extent >= L - 0.6 && extent <= L + 1.0) {
     t_c = 0.5 * (t_lo + t_hi);
+    // Longer than a pellet by more than its ends scatter: a neighbour's surface goes on from one
+    // end, so the middle may be off by half the excess (a band run of L + 1 was 0.5 mm off, seed
+    // 5). Placing from the free end instead made the evaluator's centre RMS worse (0.088 -> 0.089,
+    // no view 0.122 -> 0.128): a real end against a taller neighbour reads as occluded.
+    if (extent > L + kEndPlacementMm) placement.uncertainty_mm = 0.5 * (extent - L);
   } else if (extent > L + 1.0) {
     // The run goes on into a neighbour: the best window is a good guess, not proof of an end.
     t_c = densest_window(grid, cyl, ts, best_first, best_last);
+    if (const auto slot = end_to_end_slot(grid, cyl, params, t_c)) {
+      cyl.center_mm += *slot * a;
+      placement.uncertainty_mm = kEndPlacementMm;
+      placement.run_lo = -0.5 * L;  // its own stretch of the shared run: end to the neighbour
+      placement.run_hi = 0.5 * L;
+      placement.run_own = true;
+      return;
+    }
     placement.observed = false;
     placement.uncertainty_mm = 0.5 * (extent - L);
   } else {
