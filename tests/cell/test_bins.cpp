@@ -169,10 +169,13 @@ TEST_CASE("30-pellet seeds 3 and 4 are emptied in 2 scans without pushing a pell
     CHECK(run.controller.status().counters.scans == 2);
     CHECK(run.devices.count(sim::WorldEventKind::nudged) == 0);
   }
-  // Seed 5's cluster stays (nothing_pickable), but nothing is pushed on the way.
+  // Seed 5's cluster stays (nothing_pickable), but nothing is pushed on the way. Its two lying
+  // pellets end to end (world ids 14 and 29, 4.9 mm apart across) were guesses in every scan and
+  // stayed; the detector places them now and both are picked in the first batch (21 -> 23 of 30).
   BinRun five(30, 5);
   five.run();
   CHECK(five.recorder.entered("nothing_pickable"));
   CHECK(five.devices.count(sim::WorldEventKind::nudged) == 0);
   CHECK(five.controller.status().counters.lost_at_tube == 0);
+  for (const auto& p : five.devices.world().pile().pellets) CHECK((p.id != 14 && p.id != 29));
 }
