@@ -227,6 +227,10 @@ bool RsiDriver::push_command(const RsiCommand& command) {
 
 void RsiDriver::stall_rsi_thread_for_test(int ms) { impl_->test_stall_ms.store(ms); }
 
+RsiDriver::TestStalls RsiDriver::test_stalls() const {
+  return {impl_->test_stalls_begun.load(), impl_->test_stalls_ended.load()};
+}
+
 std::size_t RsiDriver::queued_commands() const { return impl_->commands ? impl_->commands->size() : 0; }
 
 RsiStatus RsiDriver::status() const {

@@ -191,8 +191,14 @@ class RsiDriver {
   std::size_t queued_commands() const;
 
   // Test hook: the RSI thread sleeps this long once, at the top of its next loop iteration, as
-  // if its CPU had been stopped (tests of the standby reply).
+  // if its CPU had been stopped (tests of the standby reply). It returns at once; how soon the
+  // thread takes the stall depends on the scheduler, so test_stalls() counts the stalls begun
+  // and ended for a test to wait on.
   void stall_rsi_thread_for_test(int ms);
+  struct TestStalls {
+    std::uint64_t begun = 0, ended = 0;
+  };
+  TestStalls test_stalls() const;
 
  private:
   struct Impl;

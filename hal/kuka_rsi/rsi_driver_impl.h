@@ -82,6 +82,7 @@ struct RsiDriver::Impl {
   void release_socket() { socket_owner.store(kFree, std::memory_order_release); }
   std::atomic<bool> standby_ready{false}, standby_realtime_ok{false};
   std::atomic<int> test_stall_ms{0};
+  std::atomic<std::uint64_t> test_stalls_begun{0}, test_stalls_ended{0};
 
   // Held by the socket's owner (above).
   bool have_last = false;

@@ -61,7 +61,9 @@ void RsiDriver::Impl::rsi_loop() {
   while (running.load(std::memory_order_relaxed)) {
     if (const int ms = test_stall_ms.exchange(0, std::memory_order_relaxed); ms > 0) {
       const timespec pause = to_timespec(std::int64_t{ms} * 1'000'000);
+      test_stalls_begun.fetch_add(1);
       nanosleep(&pause, nullptr);
+      test_stalls_ended.fetch_add(1);
     }
     const bool ready = wait_for_telegram(link_lost_ns);
     if (!acquire_socket(kRsiThread)) {  // the standby is answering for us: a few tens of us

@@ -88,9 +88,9 @@ class SteppingHandler : public RsiCycleHandler {
 };
 
 struct Rig {
-  explicit Rig(bool hold_while_late = true, bool standby_reply = false) {
+  explicit Rig(bool hold_while_late = true, bool standby_reply = false, bool realtime = false) {
     auto settings = driver_settings();
-    settings.realtime = false;
+    settings.realtime = realtime;
     settings.link_lost_cycles = 1000;  // the script runs at its own pace
     settings.hold_while_late = hold_while_late;
     settings.standby_reply = standby_reply;
@@ -249,14 +249,28 @@ TEST_CASE("telegrams superseded in the socket after a stall still go into the po
 
 namespace {
 struct StandbyRig : Rig {
-  StandbyRig() : Rig(true, true) {}
-  // Stops the RSI thread for `ms` as a stopped vCPU would. The hook takes effect at the top of
-  // its next loop, which its poll() timeout reaches within a cycle.
+  // The RSI and standby threads SCHED_FIFO where permitted, as in the cell: once a stall is over
+  // the RSI thread must read the next telegram within standby_after_us (2 ms) of its receipt or
+  // the standby answers it, and an ordinary thread woken behind the builds on this VM often
+  // takes longer than that.
+  StandbyRig() : Rig(true, true, true) {}
+  // Stops the RSI thread for `ms` as a stopped vCPU would, and returns once the stall has begun:
+  // the hook takes effect at the top of the thread's next loop, whenever it next gets the CPU.
   void stall(int ms) {
+    const auto begun = driver.test_stalls().begun;
     driver.stall_rsi_thread_for_test(ms);
-    std::this_thread::sleep_for(std::chrono::milliseconds(30));
+    REQUIRE(wait_until([&] { return driver.test_stalls().begun > begun; }));
+  }
+  void wait_stall_over() {
+    REQUIRE(wait_until([&] {
+      const auto stalls = driver.test_stalls();
+      return stalls.ended == stalls.begun;
+    }));
   }
 };
+// Long enough for this (ordinary) test thread to make its exchanges inside it on a loaded VM;
+// the link-loss clock (link_lost_cycles 1000) is 4 s.
+constexpr int kStallMs = 1000;
 }  // namespace
 
 TEST_CASE("while the RSI thread is stopped the standby answers with the last correction, and the move goes on from it") {
@@ -264,15 +278,14 @@ TEST_CASE("while the RSI thread is stopped the standby answers with the last cor
   REQUIRE(rig.driver.status().standby_running);
   CHECK(rig.x_for(1000, 0) == 1.0);
   CHECK(rig.x_for(1004, 0) == 2.0);
-  const auto stalled_at = std::chrono::steady_clock::now();
-  rig.stall(400);
+  rig.stall(kStallMs);
   CHECK(rig.x_for(1008, 0) == 2.0);  // the standby: the robot's correction again, a hold
   CHECK(rig.x_for(1012, 0) == 2.0);
   // Both answered while the RSI thread slept: not its replies.
-  CHECK(std::chrono::steady_clock::now() - stalled_at < std::chrono::milliseconds(400));
+  CHECK(rig.driver.test_stalls().ended == 0);
   CHECK(rig.handler.steps == 2);  // the handler is never called off the RSI thread
   CHECK(rig.handler.holds == 0);
-  std::this_thread::sleep_for(std::chrono::milliseconds(450) - (std::chrono::steady_clock::now() - stalled_at));
+  rig.wait_stall_over();
   CHECK(rig.x_for(1016, 0) == 3.0);  // the RSI thread again: one step on from what the robot has
   CHECK(rig.x_for(1020, 0) == 4.0);
 
@@ -300,11 +313,13 @@ TEST_CASE("the standby leaves a new session to the RSI thread") {
   CHECK(rig.x_for(5000, 0) == 1.0);
   CHECK(rig.x_for(5004, 0) == 2.0);
   const auto stalled_at = std::chrono::steady_clock::now();
-  rig.stall(300);
+  rig.stall(kStallMs);
   rig.robot->send(300, 0);  // IPOC jumped back: a new session
   const auto reply = rig.robot->receive();
   REQUIRE(reply);
-  CHECK(std::chrono::steady_clock::now() - stalled_at >= std::chrono::milliseconds(300));  // the RSI thread's
+  // The RSI thread's, after the stall (the stall count is written before the thread answers).
+  CHECK(std::chrono::steady_clock::now() - stalled_at >= std::chrono::milliseconds(kStallMs));
+  CHECK(rig.driver.test_stalls().ended == 1);
   CHECK(reply->ipoc == 300);
   CHECK(reply->cart_correction[0] == 1.0);  // from zero: the new session reached the handler
   CHECK(rig.driver.session() == 2);
