@@ -11,3 +11,6 @@ target_link_libraries(tcp_calibration_bench PRIVATE sim_calibration core_calibra
 # Camera to laser (Zhang & Pless) vs views, range noise and the camera's plane error.
 add_executable(camera_laser_bench camera_laser_bench.cpp)
 target_link_libraries(camera_laser_bench PRIVATE sim_calibration core_calibration pelletcell_warnings)
+# Board-on-flange hand-eye (AX = ZB): T_base_camera and T_flange_board vs views, tilt, camera and robot error.
+add_executable(board_hand_eye_bench board_hand_eye_bench.cpp)
+target_link_libraries(board_hand_eye_bench PRIVATE sim_calibration_camera core_calibration pelletcell_warnings)

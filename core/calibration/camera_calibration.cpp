@@ -120,7 +120,9 @@ CameraCalibrationResult calibrate_camera_checkerboard(const std::vector<CameraVi
   Eigen::Vector3d t_sum = Eigen::Vector3d::Zero();
   Eigen::Vector4d q_sum = Eigen::Vector4d::Zero();
   for (std::size_t v = 0; v < views.size(); ++v) {
-    const Eigen::Isometry3d T = views[v].T_base_board * from_rvec_tvec(rvecs[v], tvecs[v]).inverse();
+    const Eigen::Isometry3d T_camera_board = from_rvec_tvec(rvecs[v], tvecs[v]);
+    res.view_T_camera_board.push_back(T_camera_board);
+    const Eigen::Isometry3d T = views[v].T_base_board * T_camera_board.inverse();
     poses.push_back(T);
     t_sum += T.translation();
     Eigen::Quaterniond q(T.linear());

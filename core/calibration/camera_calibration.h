@@ -47,6 +47,7 @@ struct CameraCalibrationResult {
   KukaFrame camera_pose;                       // T_base_camera in KUKA x y z a b c
   double pose_spread_mm = 0, pose_spread_deg = 0;  // largest per-view deviation from the mean
   std::vector<Eigen::Isometry3d> view_T_base_camera;  // what each view alone gives
+  std::vector<Eigen::Isometry3d> view_T_camera_board; // each view's board pose as the camera saw it
   int views = 0;
 };
 

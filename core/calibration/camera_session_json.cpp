@@ -37,13 +37,14 @@ CameraSession parse_camera_session(std::string_view text, const std::string& sou
   if (root.contains("truth")) {
     const json& t = root["truth"];
     if (!t.is_object()) ctx.fail("truth", "expected an object");
-    only_keys(ctx, t, {"fx_px", "fy_px", "cx_px", "cy_px", "T_base_camera"}, "truth");
+    only_keys(ctx, t, {"fx_px", "fy_px", "cx_px", "cy_px", "T_base_camera", "T_flange_board"}, "truth");
     CameraSessionTruth truth;
     truth.fx_px = number(ctx, member(ctx, t, "fx_px", "truth"), "truth.fx_px");
     truth.fy_px = number(ctx, member(ctx, t, "fy_px", "truth"), "truth.fy_px");
     truth.cx_px = number(ctx, member(ctx, t, "cx_px", "truth"), "truth.cx_px");
     truth.cy_px = number(ctx, member(ctx, t, "cy_px", "truth"), "truth.cy_px");
     truth.T_base_camera = frame(ctx, member(ctx, t, "T_base_camera", "truth"), "truth.T_base_camera");
+    if (t.contains("T_flange_board")) truth.T_flange_board = frame(ctx, t["T_flange_board"], "truth.T_flange_board");
     s.truth = truth;
   }
 
@@ -106,6 +107,7 @@ std::string format_camera_session(const CameraSession& s) {
     root["truth"] = json{{"fx_px", s.truth->fx_px}, {"fy_px", s.truth->fy_px},
                          {"cx_px", s.truth->cx_px}, {"cy_px", s.truth->cy_px},
                          {"T_base_camera", frame_json(s.truth->T_base_camera)}};
+  if (s.truth && s.truth->T_flange_board) root["truth"]["T_flange_board"] = frame_json(*s.truth->T_flange_board);
   // One view a line: a session stays readable and diffable.
   std::string views_text;
   for (const auto& v : s.views) {

@@ -25,6 +25,7 @@ struct CameraSessionView {
 struct CameraSessionTruth {
   double fx_px = 0, fy_px = 0, cx_px = 0, cy_px = 0;
   KukaFrame T_base_camera;
+  std::optional<KukaFrame> T_flange_board;  // when the board sits off its drawing value
 };
 
 struct CameraSession {

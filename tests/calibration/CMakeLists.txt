@@ -1,7 +1,8 @@
 pelletcell_test(NAME test_calibration LABEL unit
   SOURCES test_sphere_solver.cpp test_sphere_sim.cpp test_sphere_sim_calibration.cpp
     test_sphere_session_json.cpp test_tcp_pivot.cpp test_camera_laser.cpp test_camera_laser_session.cpp
-  LIBS core_calibration sim_calibration)
+    test_board_hand_eye.cpp
+  LIBS core_calibration sim_calibration sim_calibration_camera)
 # Runs the built pelletctl: the calibrate-scanner command-line contract.
 pelletcell_test(NAME test_calibrate_cli LABEL integration
   SOURCES test_calibrate_cli.cpp

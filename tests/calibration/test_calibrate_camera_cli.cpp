@@ -119,6 +119,62 @@ TEST_CASE("calibrate-camera: a view without the board is left out, too few views
   CHECK(fs::exists(out));
 }
 
+TEST_CASE("calibrate-camera --hand-eye: the board's place on the flange estimated", "[cli][camera][hand_eye]") {
+  // The board truly sits 5 mm / 3 deg off the T_flange_board the file gives: taken from the file
+  // the camera pose is tens of mm off; the hand-eye finds both. Corners with 0.1 px noise (the
+  // renderer's corner error is ~0.06 px; corners keep the suite fast).
+  const auto dir = temp_dir("hand_eye");
+  REQUIRE(run("--simulate " + dir.string() + " --config " + kConfig +
+              " --views 12 --seed 3 --corners-noise 0.1 --board-offset-mm 5 --board-offset-deg 3").exit_code == 0);
+  const auto session = dir / "session.json";
+  const CameraSession s = parse_camera_session(read(session), session.string());
+  REQUIRE(s.truth->T_flange_board.has_value());
+  const Eigen::Isometry3d true_board = to_isometry(*s.truth->T_flange_board);
+  CHECK(translation_distance_mm(true_board, to_isometry(*s.T_flange_board)) == Approx(5.0));
+
+  const RunResult plain = run("--input " + session.string() + " -o " + (dir / "plain.yaml").string() + " --json");
+  REQUIRE(plain.exit_code == 0);
+  CHECK(nlohmann::json::parse(plain.out)["truth_error"]["mm"].get<double>() > 5);
+
+  const auto out = dir / "camera.yaml";
+  const RunResult r = run("--input " + session.string() + " -o " + out.string() + " --hand-eye --json");
+  REQUIRE(r.exit_code == 0);
+  const auto j = nlohmann::json::parse(r.out);
+  INFO(j.dump(1));
+  // Bounds of the library test (camera 1.5 mm / 0.2 deg, board 1 mm / 0.2 deg); the camera's
+  // error here also holds the intrinsics' (fx ~1.5 px off moves it along the view axis).
+  CHECK(j["truth_error"]["mm"].get<double>() < 1.5);
+  CHECK(j["truth_error"]["deg"].get<double>() < 0.2);
+  CHECK(j["truth_error"]["board_mm"].get<double>() < 1.0);
+  CHECK(j["truth_error"]["board_deg"].get<double>() < 0.2);
+  CHECK(j["hand_eye"]["rms_mm"].get<double>() < 0.5);
+  CHECK(j["hand_eye"]["pose_rms_mm"].size() == 12);
+  // The file's T_flange_board is reported against: 5 mm / 3 deg away, to the fit's error.
+  CHECK(std::abs(j["hand_eye"]["session_T_flange_board_difference"]["mm"].get<double>() - 5) < 1.0);
+  CHECK(std::abs(j["hand_eye"]["session_T_flange_board_difference"]["deg"].get<double>() - 3) < 0.2);
+  const YAML::Node t = YAML::LoadFile(out.string())["camera"]["T_base_camera"];
+  CHECK(std::abs(t["x"].as<double>() - j["T_base_camera"]["x"].get<double>()) < 1e-3);
+  CHECK(std::abs(t["x"].as<double>() - j["hand_eye"]["T_base_camera"]["x"].get<double>()) < 1e-3);
+
+  // A flange pose that belongs to another view: refused, nothing written.
+  CameraSession swapped = s;
+  std::swap(swapped.views[2].T_base_flange, swapped.views[7].T_base_flange);
+  write(dir / "swapped.json", format_camera_session(swapped));
+  const auto refused = dir / "refused.yaml";
+  CHECK(run("--input " + (dir / "swapped.json").string() + " -o " + refused.string() + " --hand-eye").exit_code == 1);
+  CHECK_FALSE(fs::exists(refused));
+  // A view with its board pose instead of the flange's: --hand-eye cannot use it (bad input).
+  CameraSession given = s;
+  given.views[1].T_base_board = KukaFrame{500, 0, 300, 0, 0, 0};
+  given.views[1].T_base_flange.reset();
+  write(dir / "given.json", format_camera_session(given));
+  CHECK(run("--input " + (dir / "given.json").string() + " -o " + refused.string() + " --hand-eye").exit_code == 3);
+  CHECK(run("--simulate " + dir.string() + " --hand-eye").exit_code == 2);
+  CHECK(run("--simulate " + dir.string() + " --board-offset-mm -1").exit_code == 2);
+  CHECK(run("--input " + session.string() + " -o " + refused.string() + " --board-offset-mm 1").exit_code == 2);
+  CHECK_FALSE(fs::exists(refused));
+}
+
 TEST_CASE("calibrate-camera: bad input and usage errors", "[cli][camera]") {
   const auto dir = temp_dir("bad");
   const auto out = dir / "c.yaml";

@@ -16,7 +16,7 @@ CameraSession sample_session() {
   s.height_px = 1024;
   s.board = {3, 2, 20};
   s.T_flange_board = KukaFrame{-20, -10, 10, 0, 0, 0};
-  s.truth = CameraSessionTruth{1400, 1401, 640, 512, {500, 0, 900, 0, 0, 180}};
+  s.truth = CameraSessionTruth{1400, 1401, 640, 512, {500, 0, 900, 0, 0, 180}, std::nullopt};
   CameraSessionView a;
   a.image = "view_00.pgm";
   a.T_base_board = KukaFrame{480, -10, 300, 5, -10, 3};
@@ -60,6 +60,17 @@ TEST_CASE("camera session: round trip and board pose through the flange", "[cali
   const Eigen::Isometry3d expect = to_isometry(*s.views[1].T_base_flange) * to_isometry(*s.T_flange_board);
   CHECK(translation_distance_mm(view_T_base_board(p, p.views[1]), expect) < 1e-9);
   CHECK(rotation_distance_deg(view_T_base_board(p, p.views[1]), expect) < 1e-9);
+}
+
+TEST_CASE("camera session: the true board on the flange survives the round trip", "[calibration][camera]") {
+  CameraSession s = sample_session();
+  REQUIRE(s.truth.has_value());
+  CHECK_FALSE(parse_camera_session(format_camera_session(s), "s.json").truth->T_flange_board.has_value());
+  s.truth->T_flange_board = KukaFrame{-95.5, -60.25, 13.5, 1.75, -2.0, 1.125};
+  const CameraSession p = parse_camera_session(format_camera_session(s), "s.json");
+  REQUIRE(p.truth->T_flange_board.has_value());
+  CHECK(p.truth->T_flange_board->y_mm == -60.25);
+  CHECK(p.truth->T_flange_board->c_deg == 1.125);
 }
 
 TEST_CASE("camera session: bad input names the element", "[calibration][camera]") {

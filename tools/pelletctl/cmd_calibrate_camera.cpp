@@ -1,15 +1,20 @@
 // pelletctl calibrate-camera --input SESSION.json -o camera.yaml [--report REPORT.json]
-//                            [--min-views N] [--max-rms PX] [--json]
+//                            [--min-views N] [--max-rms PX] [--hand-eye] [--json]
 // pelletctl calibrate-camera --simulate DIR [--config cell.yaml] [--views N] [--seed N]
-//                            [--noise GREY] [--corners-noise PX]
+//                            [--noise GREY] [--corners-noise PX] [--board-offset-mm MM]
+//                            [--board-offset-deg DEG]
 // Camera intrinsics and the fixed camera's pose T_base_camera from checkerboard views
 // (docs/calibration.md). The first form finds the board in each view's image (or takes the
 // corners the file gives), calibrates, and writes the cell file's camera keys as a YAML block and
 // a JSON report (reprojection RMS, per-view errors, standard deviations). A view whose board is
 // not found is left out and named; fewer than --min-views usable views is a refusal (exit 1).
+// With --hand-eye the board's place on the flange is not taken from the file: T_base_camera and
+// T_flange_board are both estimated from the flange poses and the camera's board poses (AX = ZB,
+// core/calibration/board_hand_eye.h); the file's T_flange_board is only reported against.
 // The second form writes DIR/session.json and DIR/view_NN.pgm rendered by the simulated camera
 // of --config (its intrinsics and pose recorded as the truth), or with --corners-noise the
-// projected corners plus Gaussian noise instead of images.
+// projected corners plus Gaussian noise instead of images; --board-offset-* put the true board
+// that far off the T_flange_board the session file gives (recorded as truth.T_flange_board).
 #include <nlohmann/json.hpp>
 
 #include <filesystem>
@@ -19,12 +24,14 @@
 #include <random>
 #include <sstream>
 
+#include "core/calibration/board_hand_eye.h"
 #include "core/calibration/camera_calibration.h"
 #include "core/calibration/camera_session_json.h"
 #include "core/common/error.h"
 #include "core/config/config_loader.h"
 #include "hal/camera/image_files.h"
 #include "sim_hal/calibration/camera_session_sim.h"
+#include "sim_hal/calibration/sphere_session_sim.h"  // offset_mount
 #include "tools/pelletctl/args.h"
 #include "tools/pelletctl/calibrate_common.h"
 #include "tools/pelletctl/command.h"
@@ -50,6 +57,10 @@ int simulate(const Args& args) {
   if (!(noise >= 0)) throw UsageError("--noise must be >= 0 grey levels");
   const auto corner_noise = args.get_double("--corners-noise");
   if (corner_noise && !(*corner_noise >= 0)) throw UsageError("--corners-noise must be >= 0 px");
+  const double board_offset_mm = args.get_double("--board-offset-mm", 0);
+  const double board_offset_deg = args.get_double("--board-offset-deg", 0);
+  if (!(board_offset_mm >= 0 && board_offset_deg >= 0))
+    throw UsageError("--board-offset-mm and --board-offset-deg must be >= 0");
   const sim::CameraModel camera = sim::camera_model_from(config.camera);
   const CheckerboardTarget board;
   fs::create_directories(dir);
@@ -63,9 +74,16 @@ int simulate(const Args& args) {
   const KukaFrame flange_board{-board.square_mm * (board.inner_cols - 1) / 2,
                                -board.square_mm * (board.inner_rows - 1) / 2, 10, 0, 0, 0};
   s.T_flange_board = flange_board;
-  s.truth = CameraSessionTruth{camera.fx_px, camera.fy_px, camera.cx_px, camera.cy_px,
-                               config.camera.T_base_camera};
-  const Eigen::Isometry3d T_board_flange = to_isometry(flange_board).inverse();
+  CameraSessionTruth truth{camera.fx_px, camera.fy_px, camera.cx_px, camera.cy_px,
+                           config.camera.T_base_camera, std::nullopt};
+  // The board truly held off the drawing's place: the flange poses follow the true one.
+  KukaFrame true_flange_board = flange_board;
+  if (board_offset_mm > 0 || board_offset_deg > 0) {
+    true_flange_board = offset_mount(flange_board, board_offset_mm, board_offset_deg, seed);
+    truth.T_flange_board = true_flange_board;
+  }
+  s.truth = truth;
+  const Eigen::Isometry3d T_board_flange = to_isometry(true_flange_board).inverse();
   if (corner_noise) {
     std::mt19937_64 rng(seed);
     std::normal_distribution<double> g(0, *corner_noise);
@@ -120,6 +138,12 @@ int calibrate(const Args& args) {
   options.max_rms_px = args.get_positive("--max-rms", options.max_rms_px, "number of px");
   const CameraSession s = parse_camera_session(read_text(input), input);
   const fs::path base_dir = fs::path(input).parent_path();
+  const bool hand_eye = args.has("--hand-eye");
+  if (hand_eye)
+    for (std::size_t i = 0; i < s.views.size(); ++i)
+      if (!s.views[i].T_base_flange)
+        throw FileFormatError(input + ": views[" + std::to_string(i) +
+                              "]: --hand-eye needs the flange pose (T_base_flange) of every view");
 
   std::vector<CameraView> views;
   std::vector<std::size_t> view_index;  // session index of each used view
@@ -162,21 +186,42 @@ int calibrate(const Args& args) {
                              (rejected.empty() ? std::string() : " (board not found in " + names + ")"));
   }
   const CameraCalibrationResult r = calibrate_camera_checkerboard(views, s.board, s.width_px, s.height_px, options);
+  // The pose that is written and the per-view poses its spread is judged on: from the file's
+  // T_flange_board, or with --hand-eye from the estimated one (A_i X B_i^-1 per view).
+  Eigen::Isometry3d T_base_camera = r.T_base_camera;
+  std::vector<Eigen::Isometry3d> view_T_base_camera = r.view_T_base_camera;
+  std::optional<BoardHandEyeResult> he;
+  if (hand_eye) {
+    std::vector<Eigen::Isometry3d> A;
+    for (const std::size_t i : view_index) A.push_back(to_isometry(*s.views[i].T_base_flange));
+    const double w = s.board.square_mm * (s.board.inner_cols - 1), h = s.board.square_mm * (s.board.inner_rows - 1);
+    he = calibrate_board_hand_eye(A, r.view_T_camera_board,
+                                  {{0, 0, 0}, {w, 0, 0}, {0, h, 0}, {w, h, 0}, {w / 2, h / 2, 0}});
+    T_base_camera = he->T_base_camera;
+    for (std::size_t k = 0; k < A.size(); ++k)
+      view_T_base_camera[k] = A[k] * he->T_flange_board * r.view_T_camera_board[k].inverse();
+  }
+  const KukaFrame camera_pose = to_kuka(T_base_camera);
+  double spread_mm = 0, spread_deg = 0;
+  for (const auto& T : view_T_base_camera) {
+    spread_mm = std::max(spread_mm, translation_distance_mm(T, T_base_camera));
+    spread_deg = std::max(spread_deg, rotation_distance_deg(T, T_base_camera));
+  }
 
   json report{{"fx_px", r.fx_px}, {"fy_px", r.fy_px}, {"cx_px", r.cx_px}, {"cy_px", r.cy_px},
               {"sigma_px", {{"fx", r.sigma_px[0]}, {"fy", r.sigma_px[1]}, {"cx", r.sigma_px[2]}, {"cy", r.sigma_px[3]}}},
               {"distortion", {{"k1", r.distortion[0]}, {"k2", r.distortion[1]}, {"p1", r.distortion[2]},
                               {"p2", r.distortion[3]}, {"k3", r.distortion[4]}}},
-              {"rms_px", r.rms_px}, {"T_base_camera", frame_json(r.camera_pose)},
-              {"pose_spread_mm", r.pose_spread_mm}, {"pose_spread_deg", r.pose_spread_deg},
+              {"rms_px", r.rms_px}, {"T_base_camera", frame_json(camera_pose)},
+              {"pose_spread_mm", spread_mm}, {"pose_spread_deg", spread_deg},
               {"views_used", r.views}, {"views_in_session", s.views.size()}};
   // Per-view standard error of the mean pose from the scatter of the views' own poses (they
   // share the intrinsics, so this under-states what a focal length error does; see the docs).
   double scatter_mm2 = 0, scatter_deg2 = 0;
   json per_view = json::array();
   for (std::size_t k = 0; k < views.size(); ++k) {
-    const double dmm = translation_distance_mm(r.view_T_base_camera[k], r.T_base_camera);
-    const double ddeg = rotation_distance_deg(r.view_T_base_camera[k], r.T_base_camera);
+    const double dmm = translation_distance_mm(view_T_base_camera[k], T_base_camera);
+    const double ddeg = rotation_distance_deg(view_T_base_camera[k], T_base_camera);
     scatter_mm2 += dmm * dmm;
     scatter_deg2 += ddeg * ddeg;
     per_view.push_back({{"index", view_index[k]}, {"source", view_source[k]},
@@ -190,12 +235,33 @@ int calibrate(const Args& args) {
   json rej = json::array();
   for (const auto& x : rejected) rej.push_back({{"index", x.index}, {"source", x.source}, {"reason", x.reason}});
   report["views_rejected"] = std::move(rej);
+  if (he) {
+    report["hand_eye"] = {
+        {"T_flange_board", frame_json(he->board_pose)},
+        {"T_base_camera", frame_json(he->camera_pose)},
+        {"board_sigma_mm", he->board_sigma_mm}, {"board_sigma_deg", he->board_sigma_deg},
+        {"camera_sigma_mm", he->camera_sigma_mm}, {"camera_sigma_deg", he->camera_sigma_deg},
+        {"rms_mm", he->rms_mm}, {"pose_rms_mm", he->pose_rms_mm}, {"worst_view", view_index[static_cast<std::size_t>(he->worst_pose)]},
+        {"max_rotation_deg", he->max_rotation_deg}, {"second_axis_deg", he->second_axis_deg},
+        {"closed_form", {{"T_flange_board", frame_json(to_kuka(he->closed_form_T_flange_board))},
+                         {"T_base_camera", frame_json(to_kuka(he->closed_form_T_base_camera))}}}};
+    if (s.T_flange_board) {
+      const Eigen::Isometry3d T = to_isometry(*s.T_flange_board);
+      report["hand_eye"]["session_T_flange_board_difference"] = {
+          {"mm", translation_distance_mm(he->T_flange_board, T)}, {"deg", rotation_distance_deg(he->T_flange_board, T)}};
+    }
+  }
   if (s.truth) {
     const Eigen::Isometry3d T = to_isometry(s.truth->T_base_camera);
     report["truth_error"] = {{"fx_px", r.fx_px - s.truth->fx_px}, {"fy_px", r.fy_px - s.truth->fy_px},
                              {"cx_px", r.cx_px - s.truth->cx_px}, {"cy_px", r.cy_px - s.truth->cy_px},
-                             {"mm", translation_distance_mm(r.T_base_camera, T)},
-                             {"deg", rotation_distance_deg(r.T_base_camera, T)}};
+                             {"mm", translation_distance_mm(T_base_camera, T)},
+                             {"deg", rotation_distance_deg(T_base_camera, T)}};
+    if (he) {
+      const Eigen::Isometry3d B = to_isometry(s.truth->T_flange_board.value_or(*s.T_flange_board));
+      report["truth_error"]["board_mm"] = translation_distance_mm(he->T_flange_board, B);
+      report["truth_error"]["board_deg"] = rotation_distance_deg(he->T_flange_board, B);
+    }
   }
   report["output"] = output;
 
@@ -206,16 +272,24 @@ int calibrate(const Args& args) {
        << "# " << r.views << " of " << s.views.size() << " views, reprojection RMS " << r.rms_px
        << " px; sigma fx " << r.sigma_px[0] << " fy " << r.sigma_px[1] << " cx " << r.sigma_px[2]
        << " cy " << r.sigma_px[3] << " px\n"
-       << "# T_base_camera: largest per-view deviation " << r.pose_spread_mm << " mm / "
-       << r.pose_spread_deg << " deg, standard error " << std::setprecision(4) << se_mm << " mm / "
+       << "# T_base_camera: largest per-view deviation " << spread_mm << " mm / "
+       << spread_deg << " deg, standard error " << std::setprecision(4) << se_mm << " mm / "
        << se_deg << " deg\n"
        << std::setprecision(5) << "# distortion (the cell file has none; large values mean a lens to correct): k1 "
        << r.distortion[0] << " k2 " << r.distortion[1] << " p1 " << r.distortion[2] << " p2 "
-       << r.distortion[3] << "\n"
-       << "# Paste into the cell file's camera section.\n"
+       << r.distortion[3] << "\n";
+  if (he)
+    yaml << std::setprecision(4) << "# T_base_camera by the board-on-flange hand-eye (AX = ZB): sigma " << he->camera_sigma_mm
+         << " mm / " << he->camera_sigma_deg << " deg, board points RMS " << he->rms_mm << " mm (worst view "
+         << view_index[static_cast<std::size_t>(he->worst_pose)] << "), largest rotation between two views "
+         << std::setprecision(1) << he->max_rotation_deg << " deg, about a second axis " << he->second_axis_deg
+         << " deg RMS\n"
+         << std::setprecision(4) << "# the board on the flange (for the session file): T_flange_board: "
+         << frame_yaml(he->board_pose) << ", sigma " << he->board_sigma_mm << " mm / " << he->board_sigma_deg << " deg\n";
+  yaml << "# Paste into the cell file's camera section.\n"
        << std::setprecision(3) << "camera:\n  fx_px: " << r.fx_px << "\n  fy_px: " << r.fy_px
        << "\n  cx_px: " << r.cx_px << "\n  cy_px: " << r.cy_px
-       << "\n  T_base_camera: " << frame_yaml(r.camera_pose) << "\n";
+       << "\n  T_base_camera: " << frame_yaml(camera_pose) << "\n";
   write_text(output, yaml.str());
   if (report_path) write_text(*report_path, report.dump(2) + "\n");
 
@@ -226,8 +300,9 @@ int calibrate(const Args& args) {
               << " left out): fx " << r.fx_px << " fy " << r.fy_px << " cx " << r.cx_px << " cy "
               << r.cy_px << " px (sigma " << r.sigma_px[0] << " " << r.sigma_px[1] << " "
               << r.sigma_px[2] << " " << r.sigma_px[3] << "), RMS " << r.rms_px << " px\n"
-              << "T_base_camera " << frame_yaml(r.camera_pose) << ", per-view spread "
-              << r.pose_spread_mm << " mm / " << r.pose_spread_deg << " deg\n";
+              << "T_base_camera " << frame_yaml(camera_pose) << (he ? " (hand-eye)" : "") << ", per-view spread "
+              << spread_mm << " mm / " << spread_deg << " deg\n";
+    if (he) std::cout << "T_flange_board " << frame_yaml(he->board_pose) << ", board points RMS " << he->rms_mm << " mm\n";
     if (s.truth)
       std::cout << "against the session's truth (simulation): " << report["truth_error"].dump() << "\n";
     std::cout << "wrote " << output << (report_path ? " and " + *report_path : std::string()) << "\n";
@@ -238,12 +313,15 @@ int calibrate(const Args& args) {
 int run(std::span<const std::string> raw) {
   const Args args(raw,
                   {"--input", "-o", "--report", "--min-views", "--max-rms", "--simulate", "--config",
-                   "--views", "--seed", "--noise", "--corners-noise"},
-                  {"--json"});
-  if (is_simulate_form(args)) return simulate(args);
-  if (args.has("--config") || args.has("--views") || args.has("--seed") || args.has("--noise") ||
-      args.has("--corners-noise"))
-    throw UsageError("--config, --views, --seed, --noise, --corners-noise belong to --simulate");
+                   "--views", "--seed", "--noise", "--corners-noise", "--board-offset-mm", "--board-offset-deg"},
+                  {"--json", "--hand-eye"});
+  if (is_simulate_form(args)) {
+    if (args.has("--hand-eye")) throw UsageError("--hand-eye belongs to --input");
+    return simulate(args);
+  }
+  for (const char* f : {"--config", "--views", "--seed", "--noise", "--corners-noise", "--board-offset-mm",
+                        "--board-offset-deg"})
+    if (args.has(f)) throw UsageError(std::string(f) + " belongs to --simulate");
   return calibrate(args);
 }
 
