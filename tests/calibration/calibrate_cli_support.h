@@ -1,37 +1,24 @@
 #pragma once
 // Scaffolding shared by the calibrate-* command-line suites (test_calibrate_cli,
-// test_calibrate_camera_cli, test_calibrate_tcp_cli): they run the built pelletctl, as a user
-// would, and read and write their files in folders under the build tree.
-#include <catch2/catch.hpp>
-
-#include <cstdio>
+// test_calibrate_camera_cli, test_calibrate_tcp_cli, test_calibrate_camera_laser_cli): they run
+// the built pelletctl, as a user would (tests/support/pelletctl_run.h), and read and write their
+// files in folders under the build tree.
 #include <filesystem>
 #include <fstream>
 #include <iterator>
 #include <string>
-#include <sys/wait.h>
+
+#include "tests/support/pelletctl_run.h"
 
 namespace calibrate_cli {
 
-inline const std::string kPelletctl = std::string(PELLETCELL_BINARY_DIR) + "/tools/pelletctl/pelletctl";
+using test_support::kPelletctl;
 inline const std::string kConfig = std::string(PELLETCELL_SOURCE_DIR) + "/config/sim-cell.yaml";
 
-struct RunResult {
-  int exit_code = -1;
-  std::string out;  // stdout only: stderr is dropped (the exit code and the result are the contract)
-};
+using RunResult = test_support::PelletctlRun;
 
 inline RunResult run_pelletctl(const std::string& command, const std::string& args) {
-  const std::string cmd = kPelletctl + " " + command + " " + args + " 2>/dev/null";
-  RunResult r;
-  FILE* pipe = popen(cmd.c_str(), "r");
-  REQUIRE(pipe != nullptr);
-  char buf[4096];
-  std::size_t n;
-  while ((n = fread(buf, 1, sizeof buf, pipe)) > 0) r.out.append(buf, n);
-  const int status = pclose(pipe);
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
+  return test_support::run_pelletctl(command + " " + args);
 }
 
 // <build>/tests/calibration/<relative>, created; emptied first when fresh.

@@ -1,40 +1,23 @@
 // The `pelletctl detect` contract, by running the built binary: JSON schema, units, exit codes.
 #include <catch2/catch.hpp>
 
-#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <string>
-#include <sys/wait.h>
 
 #include "core/cloud/cloud_io.h"
 #include "tests/detection/scene_helpers.h"
+#include "tests/support/pelletctl_run.h"
 
 using namespace pelletcell;
 using namespace pelletcell::test;
 
 namespace {
 
-const std::string kPelletctl = std::string(PELLETCELL_BINARY_DIR) + "/tools/pelletctl/pelletctl";
+using test_support::kPelletctl;
 
-struct RunResult {
-  int exit_code = -1;
-  std::string out;
-};
-
-RunResult run(const std::string& args) {
-  const std::string cmd = kPelletctl + " " + args + " 2>/dev/null";
-  RunResult r;
-  FILE* pipe = popen(cmd.c_str(), "r");
-  REQUIRE(pipe != nullptr);
-  char buf[4096];
-  std::size_t n;
-  while ((n = fread(buf, 1, sizeof buf, pipe)) > 0) r.out.append(buf, n);
-  const int status = pclose(pipe);
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
-}
+test_support::PelletctlRun run(const std::string& args) { return test_support::run_pelletctl(args); }
 
 std::filesystem::path temp_dir() {
   const auto dir = std::filesystem::path(PELLETCELL_BINARY_DIR) / "tests" / "detection" / "cli_tmp";
