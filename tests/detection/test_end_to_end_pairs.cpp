@@ -50,10 +50,13 @@ void check_each_placed(const std::vector<Cylinder>& truth) {
     used.push_back(k);
     const Detection& d = dets[static_cast<std::size_t>(k)];
     CHECK(d.pose.length_mm == t.length_mm);
-    CHECK((d.pose.center_mm - t.center_mm).norm() < 0.3);
-    CHECK(axis_angle_deg(d.pose.axis, t.axis) < 0.5);
+    // Within the 0.3 mm the method claims for a position from real ends, or what it claims if
+    // more, and that claim within the rows' spacing (0.5 mm at 250 mm/s): a position from one
+    // end of the run is as good as the last row on the pellet.
     CHECK(d.axial_position_observed);
-    CHECK(d.axial_uncertainty_mm <= 0.3);
+    CHECK(d.axial_uncertainty_mm <= 0.5);
+    CHECK((d.pose.center_mm - t.center_mm).norm() <= std::max(0.3, d.axial_uncertainty_mm));
+    CHECK(axis_angle_deg(d.pose.axis, t.axis) < 0.5);
     // The stretch of mantle it reports as its own is on the true pellet (a cup put there seals).
     REQUIRE(d.observed_run_hi_mm > d.observed_run_lo_mm);
     for (double s : {d.observed_run_lo_mm, d.observed_run_hi_mm})
@@ -75,9 +78,10 @@ std::vector<Cylinder> coaxial_pair(double azimuth, double gap) {
 TEST_CASE("end to end: two coaxial lying pellets are two pellets, each placed from its free end", "[model][sim]") {
   // Before: one mantle run of 2 L. The densest window of one length was usually right but no
   // proof (every one a guess, +-3..6 mm), and along the sweep's cross direction or touching at
-  // 0.5 mm it was placed on the joint: one detection 8 mm off instead of two.
+  // 0.5 mm it was placed on the joint: one detection 8 mm off instead of two. Gaps of 0.05 and
+  // 0.3 mm put the far end at other phases of the 0.5 mm rows than 0.5 and 1 mm do.
   for (double azimuth : {0.0, 30.0, 90.0, -45.0, 150.0}) {
-    for (double gap : {0.05, 0.5, 1.0}) {
+    for (double gap : {0.05, 0.3, 0.5, 1.0}) {
       INFO("azimuth " << azimuth << " gap " << gap);
       check_each_placed(coaxial_pair(azimuth, gap));
     }

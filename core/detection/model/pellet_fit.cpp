@@ -284,8 +284,13 @@ constexpr double kTopLineDeg = 15.0;
 // neighbour's surface meeting the extended cylinder does so off the top). Three or more in a
 // row, a shadowed or occluded end, or pellets at an angle (the run leaves the cylinder) stay
 // guesses. Returns the centre along the axis, or nothing.
-std::optional<double> end_to_end_slot(const HeightGrid& grid, const Cylinder& cyl, const ModelParams& params,
-                                      double t_window) {
+struct EndToEndSlot {
+  double t_c = 0;
+  bool from_lo = true;  // placed from the run's low end (the neighbour lies beyond its high end)
+};
+
+std::optional<EndToEndSlot> end_to_end_slot(const HeightGrid& grid, const Cylinder& cyl, const ModelParams& params,
+                                            double t_window) {
   const double L = cyl.length_mm;
   const double reach = 1.5 * L + 2;  // the neighbour's far end, from anywhere on this pellet
   const MantleRun full = mantle_run(grid, cyl, 0.0, reach);
@@ -296,7 +301,8 @@ std::optional<double> end_to_end_slot(const HeightGrid& grid, const Cylinder& cy
       end_evidence(grid, cyl, full.t_hi, +1, params) != EndEvidence::free)
     return std::nullopt;
   const double lo_slot = full.t_lo + 0.5 * L, hi_slot = full.t_hi - 0.5 * L;
-  const double slot = std::abs(t_window - lo_slot) <= std::abs(t_window - hi_slot) ? lo_slot : hi_slot;
+  const bool from_lo = std::abs(t_window - lo_slot) <= std::abs(t_window - hi_slot);
+  const double slot = from_lo ? lo_slot : hi_slot;
   const MantleRun line = mantle_run(grid, cyl, std::cos(kTopLineDeg * kPiHere / 180.0), reach);
   if (!line.valid) return std::nullopt;
   const double from = slot - 0.5 * L + 0.6, to = slot + 0.5 * L - 0.6;
@@ -313,7 +319,7 @@ std::optional<double> end_to_end_slot(const HeightGrid& grid, const Cylinder& cy
     last = t;
   }
   if (!started || last < to) return std::nullopt;
-  return slot;
+  return EndToEndSlot{slot, from_lo};
 }
 
 void place_along_axis(const HeightGrid& grid, Cylinder& cyl, const ModelParams& params, AxialPlacement& placement) {
@@ -361,10 +367,15 @@ void place_along_axis(const HeightGrid& grid, Cylinder& cyl, const ModelParams& 
     // The run goes on into a neighbour: the best window is a good guess, not proof of an end.
     t_c = densest_window(grid, cyl, ts, best_first, best_last);
     if (const auto slot = end_to_end_slot(grid, cyl, params, t_c)) {
-      cyl.center_mm += *slot * a;
-      placement.uncertainty_mm = kEndPlacementMm;
-      placement.run_lo = -0.5 * L;  // its own stretch of the shared run: end to the neighbour
-      placement.run_hi = 0.5 * L;
+      cyl.center_mm += slot->t_c * a;
+      // From one end alone: its outermost sample lies up to a row inside it (0.3 mm seen at
+      // 250 mm/s along the sweep); the grid's cells are no finer than the rows.
+      const double u = std::max(kEndPlacementMm, grid.cell_mm());
+      placement.uncertainty_mm = u;
+      // Its own stretch of the shared run: from its end to the joint, less what the pellet may
+      // lie further out than its measured end.
+      placement.run_lo = slot->from_lo ? -0.5 * L : -0.5 * L + u;
+      placement.run_hi = slot->from_lo ? 0.5 * L - u : 0.5 * L;
       placement.run_own = true;
       return;
     }
