@@ -149,6 +149,17 @@ TEST_CASE("calibrate-camera --hand-eye: the board's place on the flange estimate
   CHECK(j["truth_error"]["board_deg"].get<double>() < 0.2);
   CHECK(j["hand_eye"]["rms_mm"].get<double>() < 0.5);
   CHECK(j["hand_eye"]["pose_rms_mm"].size() == 12);
+  // Each view's board pose as the camera saw it is in the report (a camera-laser session takes
+  // it): against the truth through the true flange pose and board, to the camera's error.
+  for (const auto& v : j["views"]) {
+    const auto& f = v["T_camera_board"];
+    const KukaFrame seen{f["x"].get<double>(), f["y"].get<double>(), f["z"].get<double>(),
+                         f["a"].get<double>(), f["b"].get<double>(), f["c"].get<double>()};
+    const Eigen::Isometry3d truth_seen = to_isometry(s.truth->T_base_camera).inverse() *
+                                         to_isometry(*s.views[v["index"].get<std::size_t>()].T_base_flange) * true_board;
+    CHECK(translation_distance_mm(to_isometry(seen), truth_seen) < 3.0);
+    CHECK(rotation_distance_deg(to_isometry(seen), truth_seen) < 0.3);
+  }
   // The file's T_flange_board is reported against: 5 mm / 3 deg away, to the fit's error.
   CHECK(std::abs(j["hand_eye"]["session_T_flange_board_difference"]["mm"].get<double>() - 5) < 1.0);
   CHECK(std::abs(j["hand_eye"]["session_T_flange_board_difference"]["deg"].get<double>() - 3) < 0.2);

@@ -226,7 +226,10 @@ int calibrate(const Args& args) {
     scatter_deg2 += ddeg * ddeg;
     per_view.push_back({{"index", view_index[k]}, {"source", view_source[k]},
                         {"rms_px", k < r.view_rms_px.size() ? r.view_rms_px[k] : 0.0},
-                        {"pose_deviation_mm", dmm}, {"pose_deviation_deg", ddeg}});
+                        {"pose_deviation_mm", dmm}, {"pose_deviation_deg", ddeg},
+                        // The board as this view saw it: what a camera-laser session's
+                        // T_camera_board is (calibrate-camera-laser).
+                        {"T_camera_board", frame_json(to_kuka(r.view_T_camera_board[k]))}});
   }
   const double n = static_cast<double>(views.size());
   const double se_mm = std::sqrt(scatter_mm2 / (n - 1) / n), se_deg = std::sqrt(scatter_deg2 / (n - 1) / n);
