@@ -60,6 +60,20 @@ TEST_CASE("calibrate-camera-laser: simulated session to mount.yaml", "[cli][came
   CHECK(std::abs(written.x_mm - j["T_flange_sensor"]["x"].get<double>()) < 1e-4);
   CHECK(std::abs(written.b_deg - j["T_flange_sensor"]["b"].get<double>()) < 1e-5);
   CHECK(translation_distance_mm(to_isometry(written), truth) < j["truth_error"]["mm"].get<double>() + 1e-3);
+
+  // Every third view held out: the fitted mount puts their laser points on their boards to the
+  // noise and plane error (0.02-0.04 mm measured over 5 seeds), the configured one, 1.5 mm /
+  // 0.8 deg off, by ~1 mm.
+  const RunResult h = run("--input " + session.string() + " -o " + out.string() + " --config " + kConfig +
+                          " --holdout 3 --json");
+  REQUIRE(h.exit_code == 0);
+  const auto jh = nlohmann::json::parse(h.out);
+  INFO(jh.dump(1));
+  CHECK(jh["views_used"].get<int>() == 7);
+  CHECK(jh["holdout"]["views"].get<int>() == 3);
+  CHECK(jh["holdout"]["rms_mm"].get<double>() < 0.1);
+  CHECK(jh["holdout"]["configured_rms_mm"].get<double>() > 0.3);
+  CHECK(jh["truth_error"]["mm"].get<double>() < 1.5);
 }
 
 TEST_CASE("calibrate-camera-laser: refusals, bad input and usage errors", "[cli][camera_laser]") {
@@ -93,6 +107,7 @@ TEST_CASE("calibrate-camera-laser: refusals, bad input and usage errors", "[cli]
   CHECK(run("--input " + thin.string()).exit_code == 2);  // no -o
   CHECK(run("--input " + thin.string() + " -o " + out.string() + " --views 5").exit_code == 2);
   CHECK(run("--input " + thin.string() + " -o " + out.string() + " --max-rms -1").exit_code == 2);
+  CHECK(run("--input " + thin.string() + " -o " + out.string() + " --holdout 1").exit_code == 2);
   CHECK(run("--simulate " + thin.string() + " -o " + out.string()).exit_code == 2);
   CHECK(run("--simulate " + thin.string() + " --noise -1").exit_code == 2);
 }

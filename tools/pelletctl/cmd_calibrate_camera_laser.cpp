@@ -1,5 +1,5 @@
 // pelletctl calibrate-camera-laser --input SESSION.json -o mount.yaml [--config cell.yaml]
-//                                  [--report REPORT.json] [--max-rms MM] [--json]
+//                                  [--report REPORT.json] [--max-rms MM] [--holdout N] [--json]
 // pelletctl calibrate-camera-laser --simulate SESSION.json [--config cell.yaml] [--seed N]
 //                                  [--views N] [--noise MM] [--plane-error-deg DEG]
 //                                  [--plane-error-mm MM] [--offset-mm MM] [--offset-deg DEG]
@@ -9,6 +9,8 @@
 // T_flange_sensor to the laser points on the board; it writes a scanner.T_flange_sensor block and
 // reports the difference from the configured mount (--config, else the file's nominal): a
 // cross-check of the sphere calibration at the ~0.3-1 mm level the camera's plane error allows.
+// --holdout N leaves every N-th view out of the fit and reports how far its laser points land
+// from its board plane under the fitted and under the configured mount.
 // The second form writes a simulated session: the camera of --config, a true mount offset from
 // the config's by offset-mm / offset-deg.
 #include <nlohmann/json.hpp>
@@ -32,6 +34,16 @@ namespace pelletcell::cli {
 namespace {
 
 using json = nlohmann::json;
+
+// Point-to-plane RMS of views under a mount: sum of squares and count.
+std::pair<double, std::size_t> plane_residuals(const LaserPlaneView& v, const Eigen::Isometry3d& T_flange_sensor) {
+  double sum = 0;
+  for (const auto& p : v.p_sensor_mm) {
+    const double e = v.n_A.dot(T_flange_sensor * p) - v.d_A_mm;
+    sum += e * e;
+  }
+  return {sum, v.p_sensor_mm.size()};
+}
 
 json frame_json(const KukaFrame& f) {
   return json{{"x", f.x_mm}, {"y", f.y_mm}, {"z", f.z_mm}, {"a", f.a_deg}, {"b", f.b_deg}, {"c", f.c_deg}};
@@ -84,7 +96,13 @@ int calibrate(const Args& args) {
     configured_from = input + " nominal_T_flange_sensor";
   }
 
+  const long holdout = args.get_int("--holdout", 0);
+  if (holdout < 0 || holdout == 1) throw UsageError("--holdout must be 0 (none) or >= 2");
+  auto held_out = [&](std::size_t i) { return holdout > 0 && static_cast<long>(i) % holdout == holdout - 1; };
   const std::vector<LaserPlaneView> views = flange_frame_views(s);
+  std::vector<LaserPlaneView> fit_views;
+  for (std::size_t i = 0; i < views.size(); ++i)
+    if (!held_out(i)) fit_views.push_back(views[i]);
   json rejected = json::array();
   for (std::size_t i = 0; i < views.size(); ++i)
     if (static_cast<int>(views[i].p_sensor_mm.size()) < o.min_points) {
@@ -92,19 +110,24 @@ int calibrate(const Args& args) {
                 << " laser points on the board (< " << o.min_points << "); view left out\n";
       rejected.push_back({{"index", i}, {"points", views[i].p_sensor_mm.size()}, {"reason", "too few laser points"}});
     }
-  const CameraLaserResult r = calibrate_camera_laser(views, o);
+  const CameraLaserResult r = calibrate_camera_laser(fit_views, o);
 
   json per_view = json::array();
+  double held_sum = 0, held_sum_configured = 0, held_max = 0;
+  std::size_t held_points = 0;
+  int held_views = 0;
   for (std::size_t i = 0; i < views.size(); ++i) {
     const auto& v = views[i];
     if (static_cast<int>(v.p_sensor_mm.size()) < o.min_points) continue;
-    double sum = 0;
-    for (const auto& p : v.p_sensor_mm) {
-      const double e = v.n_A.dot(r.T_A_sensor * p) - v.d_A_mm;
-      sum += e * e;
-    }
-    per_view.push_back({{"index", i}, {"points", v.p_sensor_mm.size()},
-                        {"rms_mm", std::sqrt(sum / static_cast<double>(v.p_sensor_mm.size()))}});
+    const auto [sum, count] = plane_residuals(v, r.T_A_sensor);
+    const double rms = std::sqrt(sum / static_cast<double>(count));
+    per_view.push_back({{"index", i}, {"points", count}, {"rms_mm", rms}, {"held_out", held_out(i)}});
+    if (!held_out(i)) continue;
+    held_sum += sum;
+    held_points += count;
+    held_max = std::max(held_max, rms);
+    ++held_views;
+    if (configured) held_sum_configured += plane_residuals(v, to_isometry(*configured)).first;
   }
   json report{{"T_flange_sensor", frame_json(r.pose)},
               {"sigma", {{"x_mm", r.sigma[0]}, {"y_mm", r.sigma[1]}, {"z_mm", r.sigma[2]},
@@ -124,6 +147,12 @@ int calibrate(const Args& args) {
     report["truth_error"] = {{"mm", translation_distance_mm(r.T_A_sensor, T)},
                              {"deg", rotation_distance_deg(r.T_A_sensor, T)}};
   }
+  if (held_views > 0) {
+    report["holdout"] = {{"views", held_views}, {"points", held_points},
+                         {"rms_mm", std::sqrt(held_sum / static_cast<double>(held_points))}, {"max_view_rms_mm", held_max}};
+    if (configured)
+      report["holdout"]["configured_rms_mm"] = std::sqrt(held_sum_configured / static_cast<double>(held_points));
+  }
   report["output"] = output;
 
   std::ostringstream yaml;
@@ -137,6 +166,12 @@ int calibrate(const Args& args) {
        << r.sigma[2] << " mm, about sensor x " << r.sigma[3] << " y " << r.sigma[4] << " z " << r.sigma[5] << " deg\n";
   if (diff)
     yaml << "# differs from " << configured_from << " by " << diff->first << " mm / " << diff->second << " deg\n";
+  if (report.contains("holdout")) {
+    yaml << "# held-out: " << held_views << " views, point-to-plane RMS " << report["holdout"]["rms_mm"].get<double>()
+         << " mm (worst view " << held_max << ")";
+    if (configured) yaml << ", under the configured mount " << report["holdout"]["configured_rms_mm"].get<double>() << " mm";
+    yaml << "\n";
+  }
   yaml << "# Paste into the cell file's scanner section only if the sphere calibration is not available.\n"
        << "scanner:\n  T_flange_sensor: " << frame_yaml(r.pose) << "\n";
   write_text(output, yaml.str());
@@ -149,6 +184,7 @@ int calibrate(const Args& args) {
               << " points: T_flange_sensor " << frame_yaml(r.pose) << ", RMS " << r.rms_mm << " mm\n";
     if (diff)
       std::cout << "against " << configured_from << ": " << diff->first << " mm / " << diff->second << " deg\n";
+    if (report.contains("holdout")) std::cout << "held-out: " << report["holdout"].dump() << "\n";
     if (s.true_T_flange_sensor)
       std::cout << "against the session's true mount (simulation): " << report["truth_error"].dump() << "\n";
     std::cout << "wrote " << output << (report_path ? " and " + *report_path : std::string()) << "\n";
@@ -158,13 +194,13 @@ int calibrate(const Args& args) {
 
 int run(std::span<const std::string> raw) {
   const Args args(raw,
-                  {"--input", "-o", "--config", "--report", "--max-rms", "--simulate", "--seed", "--views",
+                  {"--input", "-o", "--config", "--report", "--max-rms", "--holdout", "--simulate", "--seed", "--views",
                    "--noise", "--plane-error-deg", "--plane-error-mm", "--offset-mm", "--offset-deg",
                    "--robot-error-mm", "--robot-error-deg"},
                   {"--json"});
   if (is_simulate_form(args)) {
-    if (args.has("--report") || args.has("--max-rms") || args.has("--json"))
-      throw UsageError("--report, --max-rms, --json belong to --input");
+    if (args.has("--report") || args.has("--max-rms") || args.has("--holdout") || args.has("--json"))
+      throw UsageError("--report, --max-rms, --holdout, --json belong to --input");
     return simulate(args);
   }
   for (const char* f : {"--seed", "--views", "--noise", "--plane-error-deg", "--plane-error-mm", "--offset-mm",
