@@ -11,6 +11,7 @@
 #include "core/common/error.h"
 #include "sim_hal/calibration/camera_laser_session_sim.h"
 #include "sim_hal/calibration/sphere_session_sim.h"
+#include "tests/calibration/session_file_checks.h"
 
 using namespace pelletcell;
 
@@ -41,16 +42,10 @@ const char* const kMinimal = R"({"format": "pelletcell-camera-laser-calibration"
              "T_camera_board": {"x": 10, "y": 5, "z": 690, "a": 0, "b": 0, "c": 180},
              "points_xz_mm": [[0.5, 228.1], [-0.5, 228.2]]}]})";
 
-std::string replace(std::string s, const std::string& from, const std::string& to) {
-  const auto at = s.find(from);
-  REQUIRE(at != std::string::npos);
-  return s.replace(at, from.size(), to);
-}
+using test::replace;
 
 void require_error(const std::string& text, const std::string& fragment) {
-  INFO(text);
-  CHECK_THROWS_WITH(parse_camera_laser_session(text, "s.json"), Catch::Contains(fragment));
-  CHECK_THROWS_AS(parse_camera_laser_session(text, "s.json"), FileFormatError);
+  test::require_file_error(parse_camera_laser_session, text, fragment);
 }
 
 }  // namespace
