@@ -34,13 +34,7 @@ struct MeanMax {
 
 int main(int argc, char** argv) {
   const int seeds = argc > 1 ? std::max(1, std::atoi(argv[1])) : 100;
-  sim::CameraModel cam;
-  cam.width_px = 1280;
-  cam.height_px = 1024;
-  cam.fx_px = cam.fy_px = 1400;
-  cam.cx_px = 640;
-  cam.cy_px = 512;
-  cam.T_base_camera = to_isometry({500, 0, 900, 0, 0, 180});
+  const sim::CameraModel cam = sim_cell_camera();
   const Eigen::Isometry3d X = to_isometry({-95.2, -60.1, 13.4, 1.8, -2.0, 1.1});
   const std::vector<Eigen::Vector3d> q{{0, 0, 0}, {200, 0, 0}, {0, 125, 0}, {200, 125, 0}, {100, 62.5, 0}};
   const BoardHandEyeErrors typical{0.1, 0.02, 0.03, 0.01};

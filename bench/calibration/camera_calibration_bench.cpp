@@ -21,17 +21,6 @@ using namespace pelletcell;
 
 namespace {
 
-sim::CameraModel sim_camera() {
-  sim::CameraModel m;
-  m.width_px = 1280;
-  m.height_px = 1024;
-  m.fx_px = m.fy_px = 1400;
-  m.cx_px = 640;
-  m.cy_px = 512;
-  m.T_base_camera = to_isometry({500, 0, 900, 0, 0, 180});
-  return m;
-}
-
 double ms_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
 }
@@ -75,7 +64,7 @@ struct Acc {
 
 int main(int argc, char** argv) {
   const int seeds = argc > 1 ? std::max(1, std::atoi(argv[1])) : 3;
-  const auto cam = sim_camera();
+  const auto cam = sim_cell_camera();
   const CheckerboardTarget board;
   const CheckerboardGeometry g{board.inner_cols, board.inner_rows, board.square_mm};
   const std::vector<Row> rows = {{"views", 5, 2, 0, 0},         {"views (default)", 10, 2, 0, 0},

@@ -5,8 +5,20 @@
 #include <random>
 
 #include "core/common/error.h"
+#include "core/geometry/kuka.h"
 
 namespace pelletcell {
+
+sim::CameraModel sim_cell_camera() {
+  sim::CameraModel camera;
+  camera.width_px = 1280;
+  camera.height_px = 1024;
+  camera.fx_px = camera.fy_px = 1400;
+  camera.cx_px = 640;
+  camera.cy_px = 512;
+  camera.T_base_camera = to_isometry({500, 0, 900, 0, 0, 180});
+  return camera;
+}
 
 Eigen::Vector3d checkerboard_corner_board(const CheckerboardTarget& board, int col, int row) {
   return {col * board.square_mm, row * board.square_mm, 0.0};

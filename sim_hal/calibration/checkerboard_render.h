@@ -19,6 +19,10 @@ struct CheckerboardTarget {
   std::uint8_t dark = 20, light = 220, background = 70;
 };
 
+// The camera of config/sim-cell.yaml (1280 x 1024 px, f 1400 px, principal point centred, 900 mm
+// above (500, 0) looking straight down): the one the calibration suites and benches simulate.
+sim::CameraModel sim_cell_camera();
+
 // Board frame: origin at the first inner corner, x along a row, y along a column, z out of the
 // printed face; inner corner (i, j) at (i * square, j * square, 0).
 Eigen::Vector3d checkerboard_corner_board(const CheckerboardTarget& board, int col, int row);

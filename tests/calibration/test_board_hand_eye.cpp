@@ -15,17 +15,6 @@ using namespace pelletcell;
 
 namespace {
 
-sim::CameraModel sim_camera() {
-  sim::CameraModel c;
-  c.width_px = 1280;
-  c.height_px = 1024;
-  c.fx_px = c.fy_px = 1400;
-  c.cx_px = 640;
-  c.cy_px = 512;
-  c.T_base_camera = to_isometry({500, 0, 900, 0, 0, 180});
-  return c;
-}
-
 // The drawing's value (board centre on the flange axis, 10 mm out) moved by 5 mm / 3 deg.
 Eigen::Isometry3d true_flange_board() { return to_isometry({-95.2, -60.1, 13.4, 1.8, -2.0, 1.1}); }
 
@@ -35,7 +24,7 @@ std::vector<Eigen::Vector3d> board_points() {
 }
 
 SimulatedBoardHandEye simulate(const BoardViewPlan& plan, const BoardHandEyeErrors& e, std::uint64_t seed) {
-  return simulate_board_hand_eye(sim_camera(), CheckerboardTarget{}, plan, true_flange_board(), e, seed);
+  return simulate_board_hand_eye(sim_cell_camera(), CheckerboardTarget{}, plan, true_flange_board(), e, seed);
 }
 
 std::string refusal(const SimulatedBoardHandEye& s) {
@@ -55,7 +44,7 @@ TEST_CASE("board hand-eye: the simulated poses close the loop", "[calibration][h
   for (std::size_t i = 0; i < s.T_base_flange.size(); ++i) {
     // A X = Z B exactly without errors, and the camera sees the board it was planned to.
     const Eigen::Isometry3d lhs = s.T_base_flange[i] * true_flange_board();
-    const Eigen::Isometry3d rhs = sim_camera().T_base_camera * s.T_camera_board[i];
+    const Eigen::Isometry3d rhs = sim_cell_camera().T_base_camera * s.T_camera_board[i];
     CHECK(translation_distance_mm(lhs, rhs) < 1e-9);
     CHECK(rotation_distance_deg(lhs, rhs) < 1e-9);
     CHECK(translation_distance_mm(rhs, s.T_base_board[i]) < 1e-9);
@@ -68,12 +57,12 @@ TEST_CASE("board hand-eye: exact poses give both transforms exactly", "[calibrat
     plan.views = views;
     const auto s = simulate(plan, {}, 2);
     const auto r = calibrate_board_hand_eye(s.T_base_flange, s.T_camera_board, board_points());
-    CHECK(translation_distance_mm(r.T_base_camera, sim_camera().T_base_camera) < 1e-6);
-    CHECK(rotation_distance_deg(r.T_base_camera, sim_camera().T_base_camera) < 1e-6);
+    CHECK(translation_distance_mm(r.T_base_camera, sim_cell_camera().T_base_camera) < 1e-6);
+    CHECK(rotation_distance_deg(r.T_base_camera, sim_cell_camera().T_base_camera) < 1e-6);
     CHECK(translation_distance_mm(r.T_flange_board, true_flange_board()) < 1e-6);
     CHECK(rotation_distance_deg(r.T_flange_board, true_flange_board()) < 1e-6);
     // The closed form alone is exact on exact data too.
-    CHECK(translation_distance_mm(r.closed_form_T_base_camera, sim_camera().T_base_camera) < 1e-6);
+    CHECK(translation_distance_mm(r.closed_form_T_base_camera, sim_cell_camera().T_base_camera) < 1e-6);
     CHECK(translation_distance_mm(r.closed_form_T_flange_board, true_flange_board()) < 1e-6);
     CHECK(r.rms_mm < 1e-6);
     CHECK(r.poses == views);
@@ -88,9 +77,9 @@ TEST_CASE("board hand-eye: with camera and robot errors within the covariance", 
   for (std::uint64_t seed = 1; seed <= 20; ++seed) {
     const auto s = simulate(BoardViewPlan{}, e, seed);
     const auto r = calibrate_board_hand_eye(s.T_base_flange, s.T_camera_board, board_points());
-    const double ec = translation_distance_mm(r.T_base_camera, sim_camera().T_base_camera);
+    const double ec = translation_distance_mm(r.T_base_camera, sim_cell_camera().T_base_camera);
     const double eb = translation_distance_mm(r.T_flange_board, true_flange_board());
-    const double ecd = rotation_distance_deg(r.T_base_camera, sim_camera().T_base_camera);
+    const double ecd = rotation_distance_deg(r.T_base_camera, sim_cell_camera().T_base_camera);
     const double ebd = rotation_distance_deg(r.T_flange_board, true_flange_board());
     INFO("seed " << seed << ": camera " << ec << " mm " << ecd << " deg (sigma " << r.camera_sigma_mm << ", "
                  << r.camera_sigma_deg << "), board " << eb << " mm " << ebd << " deg (sigma " << r.board_sigma_mm

@@ -13,23 +13,11 @@ using namespace pelletcell;
 
 namespace {
 
-sim::CameraModel sim_camera() {
-  sim::CameraModel m;
-  m.width_px = 1280;
-  m.height_px = 1024;
-  m.fx_px = 1400;
-  m.fy_px = 1400;
-  m.cx_px = 640;
-  m.cy_px = 512;
-  m.T_base_camera = to_isometry({500, 0, 900, 0, 0, 180});
-  return m;
-}
-
 // Board poses the robot would present: centre 450..650 mm below the camera, tilted 10..30 deg
 // about varied axes, turned about its normal, the board's +z up (to the camera); only poses that
 // keep the whole board and its white border 20 px inside the picture.
 std::vector<Eigen::Isometry3d> board_poses(const CheckerboardTarget& b, int n, std::uint64_t seed) {
-  const auto cam = sim_camera();
+  const auto cam = sim_cell_camera();
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> u(-1, 1);
   std::vector<Eigen::Isometry3d> out;
@@ -63,7 +51,7 @@ CheckerboardGeometry geometry(const CheckerboardTarget& b) {
 }  // namespace
 
 TEST_CASE("checkerboard corners are found where the camera model projects them", "[calibration][camera]") {
-  const auto cam = sim_camera();
+  const auto cam = sim_cell_camera();
   const CheckerboardTarget board;
   for (const auto& T : board_poses(board, 3, 2)) {
     const auto img = render_checkerboard(cam, board, T);
@@ -94,7 +82,7 @@ TEST_CASE("checkerboard corners are found where the camera model projects them",
 }
 
 TEST_CASE("camera calibration recovers the renderer's intrinsics and pose", "[calibration][camera]") {
-  const auto cam = sim_camera();
+  const auto cam = sim_cell_camera();
   const CheckerboardTarget board;
   std::vector<CameraView> views;
   int k = 0;

@@ -112,13 +112,7 @@ TEST_CASE("camera session: bad input names the element", "[calibration][camera]"
 }
 
 TEST_CASE("simulated board views stay in the picture at the planned distances", "[calibration][camera]") {
-  sim::CameraModel cam;
-  cam.width_px = 1280;
-  cam.height_px = 1024;
-  cam.fx_px = cam.fy_px = 1400;
-  cam.cx_px = 640;
-  cam.cy_px = 512;
-  cam.T_base_camera = to_isometry({500, 0, 900, 0, 0, 180});
+  const sim::CameraModel cam = sim_cell_camera();
   const CheckerboardTarget board;
   BoardViewPlan plan;
   plan.views = 20;
