@@ -4,20 +4,16 @@
 #include <Eigen/SVD>
 
 #include <cmath>
-#include <cstdio>
 #include <string>
 
+#include "core/calibration/number_text.h"
 #include "core/common/error.h"
 
 namespace pelletcell {
 
 namespace {
 
-std::string fmt(const char* f, double a) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, f, a);
-  return buf;
-}
+using calibration_text::fmt;
 
 Eigen::Matrix3d skew(const Eigen::Vector3d& v) {
   Eigen::Matrix3d m;

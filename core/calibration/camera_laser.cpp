@@ -4,19 +4,15 @@
 #include <Eigen/SVD>
 
 #include <cmath>
-#include <cstdio>
 
+#include "core/calibration/number_text.h"
 #include "core/common/error.h"
 
 namespace pelletcell {
 
 namespace {
 
-std::string fmt(const char* f, double a) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, f, a);
-  return buf;
-}
+using calibration_text::fmt;
 
 // Smallest over largest eigenvalue of the column-scaled normal matrix (scaling makes mm and
 // unitless columns comparable).

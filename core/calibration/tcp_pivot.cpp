@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "core/calibration/number_text.h"
 #include "core/common/error.h"
 #include "core/geometry/kuka.h"
 
@@ -13,11 +14,7 @@ namespace pelletcell {
 
 namespace {
 
-std::string fmt(const char* f, double a) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, f, a);
-  return buf;
-}
+using calibration_text::fmt;
 
 // A direction, its largest component made positive and rounded to 0.01 without "-0.00".
 std::string direction(Eigen::Vector3d v) {
