@@ -98,11 +98,13 @@ class MotionHandler final : public rsi::RsiCycleHandler {
   void begin_session(const rsi::RsiCycle& cycle) noexcept {
     const rsi::RobTelegram& t = cycle.telegram;
     for (std::size_t k = 0; k < 6; ++k) start_pose_[k].store(t.actual_pose[k], std::memory_order_relaxed);
-    // A session the controller switched on for us starts with Delay 0. One whose first telegram
-    // reports late replies ran before we heard it, and its correction in force is unknown to us
-    // but for the setpoint: with every session starting at robot.rsi_start (the KRL program), it
-    // is the correction from there to RSol. Answering zero instead would command a jump back.
-    const bool joined = t.has_delay && t.delay > 0;
+    // A session the controller switched on for us starts with Delay 0, plus one for every
+    // telegram of it we read late and skipped (a first read after a stall answers the newest).
+    // One whose first telegram reports more late replies than that ran before we heard it, and
+    // its correction in force is unknown to us but for the setpoint: with every session starting
+    // at robot.rsi_start (the KRL program), it is the correction from there to RSol. Answering
+    // zero instead would command a jump back.
+    const bool joined = t.has_delay && t.delay > static_cast<std::int64_t>(cycle.unanswered_before);
     if (joined) {
       const rsi::Six& at = t.has_setpoint_pose ? t.setpoint_pose : t.actual_pose;
       held_ = absolute_ ? six_of(correction_between(T_base_rsi_start_, to_isometry(frame_of(at)))) : rsi::Six{};

@@ -85,6 +85,11 @@ struct RsiCycle {
   std::int64_t t_rx_ns;           // host CLOCK_MONOTONIC at receipt (by the kernel when it can stamp)
   std::uint64_t session;          // 1 for the first RSI session seen
   std::uint64_t cycle_in_session; // 0 on the first telegram of a session
+  // Valid telegrams read since the last reply and not answered (superseded by a newer one in the
+  // socket after a stall or a late read, or garbled): each one the robot counted late, so this
+  // much of the telegram's Delay is ours. Delay above it on a session's first telegram means
+  // telegrams went unanswered before any reached us: the session ran before we heard it.
+  std::uint64_t unanswered_before = 0;
 };
 
 // Called on the RSI thread for every answered telegram; must not allocate, block or throw.

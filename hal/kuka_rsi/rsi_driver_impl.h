@@ -93,6 +93,7 @@ struct RsiDriver::Impl {
   std::uint64_t cycle_in_session = 0;
   std::int64_t faults_at_start = 0;  // the thread's page faults when set-up was done
   RsiCommand command{};
+  std::uint64_t unanswered_since_reply = 0;  // RsiCycle::unanswered_before; RSI thread or standby, as pending_slot
   int pending_slot = -1;  // a telegram the standby read but left to the RSI thread (a new session)
   // RSI thread only: for the spin's due time, copied while it owned the socket.
   bool spin_have_last = false;

@@ -194,6 +194,7 @@ bool RsiDriver::Impl::drain_and_answer(bool standby) {
     }
     if (!result.ok()) {
       garbage.add();
+      ++unanswered_since_reply;
       continue;
     }
     if (newest >= 0) {
@@ -203,6 +204,7 @@ bool RsiDriver::Impl::drain_and_answer(bool standby) {
         continue;
       }
       stale_skipped.add();
+      ++unanswered_since_reply;
       record_superseded(telegrams[static_cast<std::size_t>(newest)], receive_times[static_cast<std::size_t>(newest)]);
     }
     receive_times[static_cast<std::size_t>(slot)] = t_rx;
@@ -216,6 +218,7 @@ bool RsiDriver::Impl::drain_and_answer(bool standby) {
     pending_slot = newest;
     return false;
   }
+  unanswered_since_reply = 0;
   return true;
 }
 
@@ -281,7 +284,8 @@ bool RsiDriver::Impl::answer(const RobTelegram& telegram, std::int64_t t_rx, std
     for (std::size_t k = 0; k < 6; ++k) last_pose[k].store(telegram.actual_pose[k], std::memory_order_relaxed);
   }
 
-  const RsiCycle cycle{telegram, t_rx, current_session.load(std::memory_order_relaxed), cycle_in_session};
+  const RsiCycle cycle{telegram, t_rx, current_session.load(std::memory_order_relaxed), cycle_in_session,
+                       unanswered_since_reply};
   // The standby resends the command last sent, as is: it cannot have read this telegram while
   // the RSI thread was between reading one and sending its reply (socket_owner), so the robot
   // never gets an older correction than the RSI thread's last one. No handler call off the RSI

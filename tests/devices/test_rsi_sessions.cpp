@@ -230,3 +230,27 @@ TEST_CASE("a session that dies before any motion is waited out, not a fault: the
   CHECK(noted);
   CHECK(h.second.status().session_note.empty());
 }
+
+TEST_CASE("a new session whose first telegrams waited in our socket is ours: moved in, not taken for one running before") {
+  // The RSI thread reads a new session late (here: not running yet; in CI: a stall at the
+  // session's start) and answers the newest telegram, whose Delay counts the ones it skipped.
+  // That Delay is ours; it was taken for a session left by a dead daemon and ended (stress run,
+  // test_devices_rsi 1 of 4 under load: "Delay 7 in its first telegram").
+  const CellConfig cell = sim_cell();
+  RsiMotion motion;
+  motion.configure(motion_settings(cell.robot));
+  sim::SimRobotConfig c = sim_robot_config(cell.robot, motion.bound_port());
+  c.timeout_cycles = 400;  // the robot waits for our first reply longer than the RSI thread takes to start
+  sim::SimRobot robot(c);
+  robot.start();
+  REQUIRE(wait_until([&] { return robot.counters().delay >= 5; }, 5.0));
+  motion.activate();
+  motion.move_linear(flange(520, -30, 480), 200);
+  CHECK(translation_distance_mm(to_isometry(robot.tcp_pose()), flange(520, -30, 480)) <= 0.1);
+  CHECK(motion.status().counters.sessions_joined == 0);
+  CHECK(motion.status().session_note.empty());
+  CHECK(robot.counters().max_delay >= 5);  // the first reply came after skipped telegrams
+  CHECK(robot.running());                  // the session was not ended
+  motion.deactivate();
+  robot.stop();
+}
