@@ -3,8 +3,13 @@
 // bin suites (test_bins.cpp, test_bins_empty.cpp): the pile pelletcell-sim generates for
 // (pellets, seed) with its defaults. CELL_TEST_VERBOSE=1 prints the events and what is left.
 #include <catch2/catch.hpp>
+#include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <iostream>
+#include <optional>
+#include <string>
+#include <vector>
 
 #include "harness.h"
 #include "sim_hal/world/pile.h"
@@ -22,6 +27,26 @@ inline sim::Scene demo_pile(const CellConfig& config, int pellets, std::uint64_t
 inline CellConfig with_passes(CellConfig config, std::vector<int> passes) {
   if (!passes.empty()) config.picking.scan_passes = std::move(passes);
   return config;
+}
+
+// The bin the CELL_BINS measurement cases run: "pellets seed p,p" (passes optional, else
+// default_passes); nullopt when CELL_BINS is not set.
+struct BinSpec {
+  int pellets = 30;
+  unsigned long long seed = 1;
+  std::vector<int> passes;
+  std::string text;  // CELL_BINS as given
+};
+inline std::optional<BinSpec> cell_bins_spec(const char* default_passes) {
+  const char* spec = std::getenv("CELL_BINS");
+  if (!spec) return std::nullopt;
+  BinSpec bin;
+  bin.text = spec;
+  char passes_text[64];
+  std::snprintf(passes_text, sizeof passes_text, "%s", default_passes);
+  std::sscanf(spec, "%d %llu %63s", &bin.pellets, &bin.seed, passes_text);
+  for (char* t = std::strtok(passes_text, ","); t; t = std::strtok(nullptr, ",")) bin.passes.push_back(std::atoi(t));
+  return bin;
 }
 
 struct BinRun {

@@ -3,7 +3,6 @@
 #include <catch2/catch.hpp>
 #include <cstdio>
 #include <cstdlib>
-#include <cstring>
 #include <iostream>
 
 #include "bin_run.h"
@@ -134,20 +133,14 @@ TEST_CASE("measure the lateral release error over the default bins", "[.measure_
 
 // CELL_BINS="pellets seed p,p" runs one bin and prints its figures (measurements, not a test).
 TEST_CASE("measure one bin given by CELL_BINS", "[.measure]") {
-  const char* spec = std::getenv("CELL_BINS");
-  if (!spec) return;
-  int pellets = 30;
-  unsigned long long seed = 1;
-  char passes_text[64] = "0";
-  std::sscanf(spec, "%d %llu %63s", &pellets, &seed, passes_text);
-  std::vector<int> passes;
-  for (char* t = std::strtok(passes_text, ","); t; t = std::strtok(nullptr, ",")) passes.push_back(std::atoi(t));
-  BinRun run(pellets, seed, passes);
+  const auto bin = cell_bins_spec("0");
+  if (!bin) return;
+  BinRun run(bin->pellets, bin->seed, bin->passes);
   run.run();
   const CellStatus s = run.controller.status();
   std::string batches;
   for (const auto& scan : run.recorder.of_kind("scan")) batches += std::to_string(scan["batch"].size()) + " ";
-  std::cout << "pellets " << pellets << " seed " << seed << " passes " << spec << ": inserted " << s.counters.inserted
+  std::cout << "pellets " << bin->pellets << " seed " << bin->seed << " passes " << bin->text << ": inserted " << s.counters.inserted
             << " scans " << s.counters.scans << " picks " << s.counters.picks_attempted << " failed "
             << s.counters.failed_picks << " in tubes " << run.devices.inserted_in_tubes() << " lost "
             << run.devices.world().lost_pellets().size() << " batches " << batches << "\n";

@@ -5,7 +5,6 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
-#include <cstring>
 #include <iostream>
 
 #include "bin_run.h"
@@ -24,15 +23,9 @@ double angle_deg(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
 }  // namespace
 
 TEST_CASE("why each pellet of one bin waits (CELL_BINS)", "[.why]") {
-  const char* spec = std::getenv("CELL_BINS");
-  if (!spec) return;
-  int pellets = 30;
-  unsigned long long seed = 1;
-  char passes_text[64] = "0,2";
-  std::sscanf(spec, "%d %llu %63s", &pellets, &seed, passes_text);
-  std::vector<int> passes;
-  for (char* t = std::strtok(passes_text, ","); t; t = std::strtok(nullptr, ",")) passes.push_back(std::atoi(t));
-  BinRun run(pellets, seed, passes);
+  const auto bin = cell_bins_spec("0,2");
+  if (!bin) return;
+  BinRun run(bin->pellets, bin->seed, bin->passes);
   run.recorder.on_scan_hook = [&](int index, const std::vector<Detection>& dets, const PickPlan& plan) {
     const sim::Scene& pile = run.devices.world().pile();
     std::printf("scan %d: %zu detections, %zu in the world, batch", index, dets.size(), pile.pellets.size());
