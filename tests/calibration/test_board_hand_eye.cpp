@@ -10,6 +10,7 @@
 #include "core/calibration/board_hand_eye.h"
 #include "core/common/error.h"
 #include "sim_hal/calibration/board_hand_eye_sim.h"
+#include "tests/calibration/refusal.h"
 
 using namespace pelletcell;
 
@@ -28,12 +29,7 @@ SimulatedBoardHandEye simulate(const BoardViewPlan& plan, const BoardHandEyeErro
 }
 
 std::string refusal(const SimulatedBoardHandEye& s) {
-  try {
-    calibrate_board_hand_eye(s.T_base_flange, s.T_camera_board, board_points());
-  } catch (const CalibrationRefused& e) {
-    return e.what();
-  }
-  return "";
+  return test::refusal_of([&] { calibrate_board_hand_eye(s.T_base_flange, s.T_camera_board, board_points()); });
 }
 
 }  // namespace

@@ -8,6 +8,7 @@
 #include "core/calibration/camera_laser.h"
 #include "core/common/error.h"
 #include "sim_hal/calibration/camera_laser_sim.h"
+#include "tests/calibration/refusal.h"
 
 using namespace pelletcell;
 
@@ -21,12 +22,7 @@ Eigen::Isometry3d truth() {
 }
 
 std::string refusal(const std::vector<LaserPlaneView>& v) {
-  try {
-    calibrate_camera_laser(v);
-  } catch (const CalibrationRefused& e) {
-    return e.what();
-  }
-  return "";
+  return test::refusal_of([&] { calibrate_camera_laser(v); });
 }
 
 std::vector<LaserPlaneView> views_of(const std::vector<SimulatedLaserBoardView>& sim) {

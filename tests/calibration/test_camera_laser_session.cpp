@@ -11,6 +11,7 @@
 #include "core/common/error.h"
 #include "sim_hal/calibration/camera_laser_session_sim.h"
 #include "sim_hal/calibration/sphere_session_sim.h"
+#include "tests/calibration/refusal.h"
 #include "tests/calibration/session_file_checks.h"
 
 using namespace pelletcell;
@@ -23,12 +24,7 @@ const KukaFrame kNominal{0, 0, 60, 90, 0, 0};
 KukaFrame true_mount(std::uint64_t seed) { return offset_mount(kNominal, 1.5, 0.8, seed); }
 
 std::string refusal(const std::vector<LaserPlaneView>& v) {
-  try {
-    calibrate_camera_laser(v);
-  } catch (const CalibrationRefused& e) {
-    return e.what();
-  }
-  return "";
+  return test::refusal_of([&] { calibrate_camera_laser(v); });
 }
 
 double norm3(const std::array<double, 6>& s, int first) {

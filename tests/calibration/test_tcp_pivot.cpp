@@ -9,6 +9,7 @@
 #include "core/calibration/tcp_session_json.h"
 #include "core/common/error.h"
 #include "sim_hal/calibration/tcp_session_sim.h"
+#include "tests/calibration/refusal.h"
 
 using namespace pelletcell;
 
@@ -25,12 +26,7 @@ double tcp_sigma_norm(const TcpPivotResult& r) {
 }
 
 std::string refusal(const std::vector<Eigen::Isometry3d>& poses, const TcpPivotOptions& o = {}) {
-  try {
-    calibrate_tcp_pivot(poses, o);
-  } catch (const CalibrationRefused& e) {
-    return e.what();
-  }
-  return "";
+  return test::refusal_of([&] { calibrate_tcp_pivot(poses, o); });
 }
 
 }  // namespace
